@@ -13,7 +13,11 @@ pytestmark = pytest.mark.skipif("reconstructed" not in MODEL_SETS,
 SMALL_OPTIMIZER = {"n_global": 8, "n_starts": 1, "seed": 1, "maxiter": 3}
 
 
-def test_reconstruct_prints_every_cell_and_writes_the_landscape(tmp_path, capsys):
+def test_reconstruct_prints_every_cell_and_writes_the_landscape(tmp_path, capsys,
+                                                                monkeypatch):
+    # a small optimizer for Table 4's re-optimisation: this checks what is printed and
+    # written, not how good the optimum is
+    monkeypatch.setattr(table4_check, "OPTIMIZER_DEFAULTS", SMALL_OPTIMIZER)
     out = tmp_path / "rec"
     assert main(["reconstruct", "--out", str(out)]) == 0
     text = capsys.readouterr().out

@@ -148,10 +148,10 @@ def tiny_reference(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def medium_reference(tmp_path_factory):
-    """160,000 samples in 16 chunks (a few seconds of the compiled engine's work) and its
-    uninterrupted run."""
+    """64,000 samples in 16 chunks (about a second of the compiled engine's work, so that
+    a worker killed after the first chunk dies mid-run) and its uninterrupted run."""
     d = tmp_path_factory.mktemp("medium")
-    f = write_campaign(d, n=160_000, chunk=10_000, extra='sensitivity = "none"')
+    f = write_campaign(d, n=64_000, chunk=4_000, extra='sensitivity = "none"')
     return f, reference_run(d, f)
 
 

@@ -129,18 +129,36 @@ def test_bad_input_exits_2_naming_file_and_field(tmp_path, capsys, case):
     assert not out.exists()                      # refused before any work
 
 
-@pytest.mark.parametrize("args, message", [
+BAD_FILES = [
     (["run", "missing.toml"], "missing.toml: no such file"),
     (["run", "."], ".: is a folder, expected a TOML file"),
     (["run", "latin1.toml"], "latin1.toml: not UTF-8 text"),
     (["optimize", "empty.toml"], "empty.toml: the campaign file is empty"),
     (["robust", "empty.toml"], "empty.toml: the campaign file is empty"),
     (["report", "nowhere"], "run folder 'nowhere' does not exist"),
-])
-def test_bad_files_in_a_subprocess(tmp_path, args, message):
-    """The real command line: exit 2, one line on stderr, no traceback."""
-    (tmp_path / "latin1.toml").write_bytes("[campaign]\nname = 'caf\xe9'\n".encode("latin-1"))
-    (tmp_path / "empty.toml").write_text("")
+]
+
+
+def _bad_files(folder):
+    (folder / "latin1.toml").write_bytes("[campaign]\nname = 'caf\xe9'\n".encode("latin-1"))
+    (folder / "empty.toml").write_text("")
+
+
+@pytest.mark.parametrize("args, message", BAD_FILES)
+def test_bad_files_exit_2_with_one_line(tmp_path, monkeypatch, capsys, args, message):
+    """Each bad file through the CLI's entry point: exit 2, one line, no traceback."""
+    _bad_files(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1, err
+    no_traceback(err)
+
+
+def test_a_bad_file_in_a_subprocess(tmp_path):
+    """The real command line (its own interpreter): exit 2, one line on stderr, no
+    traceback; the other cases go through the same ``main`` above."""
+    args, message = BAD_FILES[0]
     r = cli(*args, cwd=tmp_path)
     assert r.returncode == 2, r.stderr
     assert message in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr

@@ -4,6 +4,7 @@ import json
 import os
 import resource
 import subprocess
+import sys
 
 import pytest
 
@@ -42,6 +43,12 @@ def test_full_disk_stops_naming_the_file_then_resumes(tiny_reference, tmp_path, 
     assert_same_run(out, ref)
 
 
+#: ``robustqual`` commands in one interpreter (their exit codes as JSON): both read-only
+#: cases pay for one start of Python.
+MAINS = ("import json, sys\nfrom robustqual.cli.main import main\n"
+         "print(json.dumps([main(a) for a in json.loads(sys.argv[1])]))")
+
+
 def _can_drop_dac():
     if os.geteuid() != 0:
         return True
@@ -59,14 +66,17 @@ def test_read_only_folders_are_refused_before_any_work(tiny_reference, tmp_path)
     assert main(["run", str(f), "--out", str(done), "--no-progress"]) == 0
     os.chmod(ro, 0o555)
     os.chmod(done, 0o555)
+    runs = [["run", str(f), "--out", str(ro / "new"), "--no-progress"],
+            ["run", str(f), "--out", str(done), "--no-progress", "--resume"]]
     try:
         drop = drop_dac_override if os.geteuid() == 0 else None
-        r = cli("run", f, "--out", ro / "new", "--no-progress", preexec_fn=drop)
-        assert r.returncode == 2 and f"cannot create the output folder {ro / 'new'}: " \
-            "Permission denied" in r.stderr, r.stderr
-        no_traceback(r.stderr)
-        r = cli("run", f, "--out", done, "--no-progress", "--resume", preexec_fn=drop)
-        assert r.returncode == 2 and f"cannot use {done}: Permission denied" in r.stderr
+        r = subprocess.run([sys.executable, "-c", MAINS, json.dumps(runs)], text=True,
+                           capture_output=True, timeout=120, preexec_fn=drop)
+        assert json.loads(r.stdout) == [2, 2], r.stderr
+        new_folder, resumed = r.stderr.strip().splitlines()
+        assert f"cannot create the output folder {ro / 'new'}: Permission denied" \
+            in new_folder, r.stderr
+        assert f"cannot use {done}: Permission denied" in resumed, r.stderr
         no_traceback(r.stderr)
     finally:
         os.chmod(ro, 0o755)

@@ -63,6 +63,7 @@ def _random_kills(tmp_path, f, out, seed, n_kills=3, most_chunks=3):
     return codes
 
 
+@pytest.mark.slow      # 3 killed subprocesses; tests/flighttest/test_campaign_runs.py kills one
 def test_random_kills_then_resume_is_bit_identical(tmp_path):
     f = write_campaign(tmp_path, n=1200, chunk=150, extra='sensitivity = "none"')
     ref = reference_run(tmp_path, f)
@@ -129,6 +130,7 @@ def _dask_cluster(tmp_path):
     return s, w, json.loads(sched.read_text())["address"]
 
 
+@pytest.mark.slow      # its own dask scheduler and worker processes (about 15 s)
 def test_dask_worker_and_scheduler_death_stop_the_run_cleanly(tmp_path, medium_reference,
                                                               capsys):
     pytest.importorskip("distributed")
