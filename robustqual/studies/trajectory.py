@@ -37,7 +37,8 @@ TRAJECTORY_SCHEMA = [
     Option("load_model", str, "inflation_curve", choices=tuple(LOAD_MODELS),
            help="opening-load model", flag="--model"),
     Option("vehicle_mass_kg", float, 2900.0, *_pos, help="vehicle mass [kg]", flag="--mass"),
-    Option("canopy_mass_kg", float, 0.0, *_nonneg, help="canopy mass [kg]",
+    Option("canopy_mass_kg", float, None, *_nonneg, help="canopy mass [kg] (default the "
+           "model set's, that of its 30 m parachute, for D0 = 30 m; else 0)",
            flag="--canopy-mass"),
     Option("parachute_diameter_m", float, 30.0, *_pos, help="nominal diameter D0 [m]",
            flag="--d0"),
@@ -75,6 +76,19 @@ TRAJECTORY_SCHEMA = [
     Option("output_step_s", float, 0.01, *_pos, help="largest step, sets history density [s]",
            flag="--output-step"),
 ]
+
+
+#: Nominal diameter of the parachute whose canopy mass a model set holds. [m]
+MODEL_SET_D0_M = 30.0
+
+
+def canopy_mass(c: dict, ms) -> float:
+    """Canopy mass [kg] of a checked trajectory table ``c``: its own, else model set
+    ``ms``'s (that of the 30 m parachute) for D0 = 30 m, else 0 (no other canopy's mass
+    is known)."""
+    if c["canopy_mass_kg"] is not None:
+        return float(c["canopy_mass_kg"])
+    return float(ms.canopy_mass) if c["parachute_diameter_m"] == MODEL_SET_D0_M else 0.0
 
 
 def run_trajectory(cfg: dict, where: str = "trajectory"):
@@ -126,7 +140,7 @@ def run_trajectory(cfg: dict, where: str = "trajectory"):
     v0 = c["velocity_m_s"]
     if v0 == 0:
         v0 = c["mach"] * float(atm.properties(h0, c["rho_scale"], c["dT_K"])["speed_of_sound"])
-    inp = batch_inputs(m_v=c["vehicle_mass_kg"], m_p=c["canopy_mass_kg"],
+    inp = batch_inputs(m_v=c["vehicle_mass_kg"], m_p=canopy_mass(c, ms),
                        d0=c["parachute_diameter_m"], area_v=area, h0=h0, v0=v0,
                        fpa0=np.radians(c["flight_path_angle_deg"]),
                        t_si=c["t_start_inflation_s"],

@@ -96,3 +96,23 @@ def test_simulate_flags_come_from_the_trajectory_schema():
     args = build_parser().parse_args(argv)
     for o in TRAJECTORY_SCHEMA:
         assert getattr(args, o.name) == (1.0 if o.kind is float else "x"), o.name
+
+
+def test_simulate_flies_the_model_sets_canopy_mass_unless_told():
+    """The 30 m parachute's canopy mass comes from the model set, as in the Earth test
+    (scenarios.earth_test_inputs); an explicit value wins; another D0 has none."""
+    from robustqual.studies.scenarios import get_model_set
+    from robustqual.studies.trajectory import run_trajectory
+
+    ms = get_model_set("reconstructed")
+    base = {"model_set": "reconstructed", "vehicle_mass_kg": 2565.3, "altitude_m": 39535.0,
+            "flight_path_angle_deg": -45.2}
+    assert ms.canopy_mass > 90.0
+    default = run_trajectory(base)[0]
+    given = run_trajectory({**base, "canopy_mass_kg": ms.canopy_mass})[0]
+    none = run_trajectory({**base, "canopy_mass_kg": 0.0})[0]
+    assert default.fp_max[0] == given.fp_max[0] and default.t_mach15[0] == given.t_mach15[0]
+    assert default.t_mach15[0] != none.t_mach15[0]
+    small = {**base, "parachute_diameter_m": 16.15}
+    assert run_trajectory(small)[0].fp_max[0] == \
+        run_trajectory({**small, "canopy_mass_kg": 0.0})[0].fp_max[0]
