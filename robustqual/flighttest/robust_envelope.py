@@ -97,9 +97,25 @@ def _all_within(test, design, U, spec) -> dict:
             "n_failed": int(a.n_failed)}
 
 
-def models_table(spec, rb, designs: dict, singles=None, problem=None) -> dict | None:
+def _primary_rows(comparison) -> dict:
+    """``{design: its 'all' row}`` of the primary's out-of-sample check (the robust
+    stage's comparison table), in :func:`_all_within`'s keys."""
+    if comparison is None:
+        return {}
+    rows = comparison[comparison.response == "all"]
+    return {r.design: {"p_all_within": float(r.p), "lo": float(r.wilson_lo),
+                       "hi": float(r.wilson_hi), "n_failed": int(r.n_failed)}
+            for r in rows.itertuples()}
+
+
+def models_table(spec, rb, designs: dict, singles=None, problem=None,
+                 comparison=None) -> dict | None:
     """Every design under every member out of sample (and, with the ensemble problem, each
-    member's smoothed in-sample objective); None for a single-model run optimized alone."""
+    member's smoothed in-sample objective); None for a single-model run optimized alone.
+
+    ``comparison``: the robust stage's out-of-sample table of the primary member, on the
+    same fresh samples (seed ``rb.seed + 1000``); its rows are taken, not flown again.
+    """
     members = ensemble_specs(spec)
     if len(members) < 2 and singles is None:
         return None
@@ -107,13 +123,15 @@ def models_table(spec, rb, designs: dict, singles=None, problem=None) -> dict | 
     for label, o in (singles or {}).items():
         designs[f"robust {label}"] = np.asarray(o.x, float)
     U = sample_unit("montecarlo", rb.n_check, len(spec.dispersions), rb.seed + 1000)
+    known = _primary_rows(comparison)
     rows = []
-    for label, w, ms in members:
+    for k, (label, w, ms) in enumerate(members):
         test = ms.test()
         for name, d in designs.items():
             if np.all(np.isfinite(d)):
+                row = known.get(name) if k == 0 else None
                 rows.append({"design": name, "model": label, "weight": w,
-                             **_all_within(test, d, U, spec)})
+                             **(row or _all_within(test, d, U, spec))})
     out = {"model_objective": rb.model_objective, "models": [m[0] for m in members],
            "weights": [m[1] for m in members], "out_of_sample": rows,
            "designs": {k: dict(zip(DESIGN_VARIABLES, map(float, v)))

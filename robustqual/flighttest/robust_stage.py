@@ -267,7 +267,7 @@ def _robust(spec, rb, bounds, out):
         "out_of_sample": comparison.to_dict(orient="records"),
         "ranking": rankings, "notes": notes, "dispersions": spec.to_dict()["dispersions"],
         "conf": spec.settings.conf, "model_objective": rb.model_objective,
-        "epistemic": models_table(spec, rb, designs, singles, prob),
+        "epistemic": models_table(spec, rb, designs, singles, prob, comparison),
     }
     result["time_s"] = time.perf_counter() - t0
     write_json_atomic(out / "robust_optimum.json", result)

@@ -64,3 +64,22 @@ def test_first_model_keeps_the_single_model_optimum_and_tabulates_models(tmp_pat
     assert "single_model" not in e
     assert {x["design"] for x in e["out_of_sample"]} == {"robust", "deterministic"}
     assert np.isfinite(r["objective_smoothed"])
+
+
+def test_the_primary_rows_are_the_comparison_and_equal_a_fresh_check(tmp_path):
+    """The models table takes the primary's rows from the robust comparison (not flown
+    twice); flown again on the primary here, they come out the same bit for bit."""
+    from robustqual.flighttest.robust_envelope import _all_within, ensemble_specs
+    from robustqual.uq.sampling import sample_unit
+
+    r = _robust(tmp_path, "first_model")
+    c = load_campaign(tmp_path / "first_model.toml")
+    spec = uncertainty_spec(c)
+    label, _, primary = ensemble_specs(spec)[0]
+    U = sample_unit("montecarlo", c.robust.n_check, len(spec.dispersions), c.robust.seed + 1000)
+    allrows = {x["design"]: x for x in r["out_of_sample"] if x["response"] == "all"}
+    for row in (x for x in r["epistemic"]["out_of_sample"] if x["model"] == label):
+        d = np.array(list(r[f"{row['design']}_design"].values()))
+        fresh = _all_within(primary.test(), d, U, spec)
+        assert {k: row[k] for k in fresh} == fresh
+        assert fresh["p_all_within"] == allrows[row["design"]]["p"]

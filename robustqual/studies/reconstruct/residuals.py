@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...models.loads import load_model_code
 from ...sim.engine import simulate
 from ..calibration import av4_greene_fill_time
 from ..mars import solve_mars_reference
@@ -36,7 +35,7 @@ def _table2(ms, keys) -> dict:
     return out
 
 
-def _table3(ms, models, need_t4) -> tuple[dict, dict]:
+def _table3(ms, models) -> tuple[dict, dict]:
     fpas = [0.0, -15.0, -30.0, -45.0]
     cases = solve_mars_reference(fpas, models, model_set=ms)
     out, mars30 = {}, {}
@@ -77,12 +76,10 @@ def cell_values(ms, cells: list[Cell]) -> dict:
                      for k in keys)]
     t4_models = [m for m in models if any(k.startswith(f"table4/{m}/") for k in keys)]
     if models:
-        t3, mars30 = _table3(ms, models, bool(t4_models))
+        t3, mars30 = _table3(ms, models)
         out.update(t3)
         if t4_models:
             out.update(_table4(ms, t4_models, mars30))
-    for m in t4_models:
-        load_model_code(m)
     return {c.key: out[c.key] for c in cells}
 
 
