@@ -5,19 +5,13 @@ import pytest
 
 from robustqual.cli.main import main
 
-UQ = """
-[campaign]
-name = "bt"
-[design]
-vehicle_mass_kg = 2641.4
-altitude_m = 39096.0
-flight_path_angle_deg = -25.43
-mach = 3.0
-[uncertainty]
+from ..campaign_text import campaign
+
+UQ = campaign("bt", """
 method = "montecarlo"
 n = 16
 sigma_convention = "3-sigma"
-"""
+""")
 
 
 def test_backtest_json_keys(tmp_path, capsys):

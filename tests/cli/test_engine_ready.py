@@ -9,6 +9,8 @@ import pytest
 from robustqual.cli.main import main
 from robustqual.sim import kernel
 
+from ..campaign_text import two_inputs
+
 MESSAGE = "compiling the engine (first run only, ~"
 
 TINY = """
@@ -25,13 +27,7 @@ method = "montecarlo"
 n = 8
 dispersions = "none"
 pce_max_degree = 1
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = 1.0
-[grid]
+""" + two_inputs("1.0", cx=False) + """[grid]
 n_fpa = 3
 n_altitude = 3
 """

@@ -16,18 +16,9 @@ from robustqual.flighttest.spec import RunSpec
 from robustqual.sim.engine import simulate
 from robustqual.studies.scenarios import earth_environment, earth_test_inputs
 
-BASE = """
-[campaign]
-name = "t"
-[mars]
-flight_path_angle_deg = -30.0
-reference = "{ref}"
-[design]
-vehicle_mass_kg = 2641.4
-altitude_m = 39096.0
-flight_path_angle_deg = -25.43
-mach = 3.0
-[uncertainty]
+from ..campaign_text import campaign, two_inputs
+
+BASE = campaign("t", """
 method = "{method}"
 n = {n}
 seed = 4
@@ -35,17 +26,8 @@ chunk_size = {chunk}
 dispersions = "none"
 pce_max_degree = 3
 {extra}
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = {std}
-[dispersions.cx]
-distribution = "uniform"
-lower = -5.0
-upper = 5.0
-"""
+""", before='[mars]\nflight_path_angle_deg = -30.0\nreference = "{ref}"\n',
+                after=two_inputs("{std}"))
 
 
 def _campaign(tmp_path, name="c.toml", ref="fixed", method="montecarlo", n=64, chunk=16,
@@ -72,16 +54,26 @@ def test_zero_dispersion_reproduces_the_deterministic_run(tmp_path):
     assert s["notes"]                                 # no variance: no indices, and it says so
 
 
-def test_serial_process_dask_and_chunk_sizes_agree_bit_for_bit(tmp_path):
-    pytest.importorskip("distributed")
-    runs = {}
-    for ex, chunk in (("serial", 16), ("serial", 7), ("process", 16), ("dask", 10)):
+def _same_samples(tmp_path, runs):
+    """Run the campaign with each ``(executor, chunk size)``; the samples agree bit for bit
+    with the first run's."""
+    frames = []
+    for ex, chunk in runs:
         c = _campaign(tmp_path, f"{ex}{chunk}.toml", chunk=chunk)
         run_campaign(c, tmp_path / f"{ex}{chunk}", executor=ex, workers=2, progress=False)
-        runs[(ex, chunk)] = pd.read_parquet(tmp_path / f"{ex}{chunk}" / "samples.parquet")
-    ref = runs[("serial", 16)]
-    for k, df in runs.items():
-        pd.testing.assert_frame_equal(df, ref, check_exact=True)
+        frames.append(pd.read_parquet(tmp_path / f"{ex}{chunk}" / "samples.parquet"))
+    for df in frames[1:]:
+        pd.testing.assert_frame_equal(df, frames[0], check_exact=True)
+
+
+def test_serial_process_and_chunk_sizes_agree_bit_for_bit(tmp_path):
+    _same_samples(tmp_path, (("serial", 16), ("serial", 7), ("process", 16)))
+
+
+@pytest.mark.slow          # a local dask cluster (a few seconds to start)
+def test_dask_agrees_bit_for_bit(tmp_path):
+    pytest.importorskip("distributed")
+    _same_samples(tmp_path, (("serial", 16), ("dask", 10)))
 
 
 def test_saltelli_paired_run_and_summary(tmp_path, capsys):

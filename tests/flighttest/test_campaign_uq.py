@@ -11,10 +11,9 @@ from robustqual.flighttest.robust_stage import _check
 from robustqual.flighttest.runner import run_campaign
 from robustqual.flighttest.summary import format_summary
 
-BASE = """
-[campaign]
-name = "uq"
-[uncertainty]
+from ..campaign_text import campaign, two_inputs
+
+BASE = campaign("uq", """
 method = "{method}"
 n = {n}
 seed = 3
@@ -22,17 +21,7 @@ chunk_size = {chunk}
 dispersions = "none"
 pce_max_degree = 2
 {extra}
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = 2.0
-[dispersions.cx]
-distribution = "uniform"
-lower = -5.0
-upper = 5.0
-"""
+""", after=two_inputs(), design="")                 # the default design
 RHO = 0.6
 CORR = f'[correlations]\npairs = [["altitude", "cx", {RHO}]]\n'
 

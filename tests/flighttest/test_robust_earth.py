@@ -10,6 +10,8 @@ from robustqual.flighttest.uncertain import UncertainTest
 from robustqual.studies.earth_problem import EarthTestProblem, mars_target
 from robustqual.uq.distributions import Dispersion, InputSpace
 
+from ..campaign_text import two_inputs
+
 DESIGN = {"vehicle_mass_kg": 2641.4, "altitude_m": 39096.0, "flight_path_angle_deg": -25.43,
           "mach": 3.0}
 BOUNDS = {"vehicle_mass_kg": (2200.0, 3200.0), "altitude_m": (37e3, 41e3),
@@ -55,13 +57,7 @@ altitude_m = [38000.0, 40500.0]
 flight_path_angle_deg = [-45.0, 10.0]
 [uncertainty]
 dispersions = "none"
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = 0.8
-[robust]
+""" + two_inputs("0.8", cx=False) + """[robust]
 n_samples = 64
 n_check = 200
 n_global = 8

@@ -20,18 +20,11 @@ from robustqual.flighttest.summary import format_summary
 from robustqual.flighttest.spec import INDEPENDENT_ROLES
 from robustqual.studies.responses import RESPONSES
 
+from ..campaign_text import campaign, two_inputs
 from ..reliability.conftest import (assert_same_run, n_chunks, no_traceback, start_cli,
                                     wait_for)
 
-TINY = """
-[campaign]
-name = "sc"
-[design]
-vehicle_mass_kg = 2641.4
-altitude_m = 39096.0
-flight_path_angle_deg = -25.43
-mach = 3.0
-[uncertainty]
+TINY = campaign("sc", """
 method = "{method}"
 n = {n}
 seed = 4
@@ -39,17 +32,7 @@ chunk_size = {chunk}
 dispersions = "none"
 sensitivity = "none"
 {extra}
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = 2.0
-[dispersions.cx]
-distribution = "uniform"
-lower = -5.0
-upper = 5.0
-"""
+""", after=two_inputs())
 CURVE = "\n[epistemic]\nscale_factors = [0.5, 2.0]\n"
 
 

@@ -8,6 +8,8 @@ from robustqual.campaign import load_campaign
 from robustqual.cli.main import main
 from robustqual.studies.earth_problem import EarthTestProblem, mars_target
 
+from ..campaign_text import campaign, two_inputs
+
 CHAIN = """
 [campaign]
 name = "chain"
@@ -23,13 +25,7 @@ method = "montecarlo"
 n = 16
 dispersions = "none"
 pce_max_degree = 1
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = 0.0
-"""
+""" + two_inputs("0.0", cx=False) + """"""
 
 
 def test_run_takes_the_design_from_the_optimizer_when_none_is_given(tmp_path):
@@ -87,22 +83,12 @@ def test_interrupt_during_the_run_keeps_the_chunks(tmp_path, capsys, monkeypatch
         mj.run_main_job(load_campaign(f), tmp_path / "o", progress=False)
 
 
-AV4 = """
-[campaign]
-name = "av4"
-[design]
-vehicle_mass_kg = 2641.4
-altitude_m = 39096.0
-flight_path_angle_deg = -25.43
-mach = 3.0
-[uncertainty]
+AV4 = campaign("av4", """
 method = "montecarlo"
 n = 32
 sigma_convention = "3-sigma"
 pce_max_degree = 1
-[backtest]
-n = 300
-"""
+""", after="[backtest]\nn = 300\n")
 
 
 def test_av4_builder_run_records_roles_deploy_state_and_its_backtest(tmp_path):

@@ -18,23 +18,15 @@ from robustqual.studies.design import design_grid
 from robustqual.studies.responses import RESPONSES
 from robustqual.uq.exceedance import exceedance_table
 
+from ..campaign_text import two_inputs
+
 ZERO = """
 [campaign]
 name = "zero"
 [uncertainty]
 dispersions = "none"
 rtol = 1e-8
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = 0.0
-[dispersions.cx]
-distribution = "normal"
-mean = 0.0
-std = 0.0
-[riskmap]
+""" + two_inputs("0.0", "0.0") + """[riskmap]
 vehicle_mass_kg = 2641.4
 flight_path_angle_deg = [-50.0, 10.0]
 altitude_m = [37500.0, 40500.0]
@@ -48,17 +40,7 @@ DISPERSED = """
 name = "crn"
 [uncertainty]
 dispersions = "none"
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = 1.0
-[dispersions.cx]
-distribution = "normal"
-mean = 0.0
-std = 4.0
-[riskmap]
+""" + two_inputs("1.0", "4.0") + """[riskmap]
 vehicle_mass_kg = 2641.4
 flight_path_angle_deg = [-40.0, 0.0]
 altitude_m = [38000.0, 40000.0]

@@ -15,16 +15,10 @@ import pytest
 from robustqual.campaign import load_campaign, resolve_run_spec
 from robustqual.flighttest.runner import run_campaign
 
+from ..campaign_text import campaign, two_inputs
+
 #: A campaign of 64 Monte Carlo samples in 4 chunks, two inputs, no AV-4 calibration.
-TINY = """
-[campaign]
-name = "tiny"
-[design]
-vehicle_mass_kg = 2641.4
-altitude_m = 39096.0
-flight_path_angle_deg = -25.43
-mach = 3.0
-[uncertainty]
+TINY = campaign("tiny", """
 method = "{method}"
 n = {n}
 seed = 4
@@ -32,17 +26,7 @@ chunk_size = {chunk}
 dispersions = "none"
 pce_max_degree = 2
 {extra}
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = 2.0
-[dispersions.cx]
-distribution = "uniform"
-lower = -5.0
-upper = 5.0
-"""
+""", after=two_inputs())
 
 
 def campaign_text(n=64, chunk=16, extra="", method="montecarlo"):

@@ -2,7 +2,6 @@
 another's results."""
 import json
 import os
-import resource
 import subprocess
 import sys
 
@@ -12,35 +11,43 @@ from robustqual.cli.main import main
 from robustqual.flighttest.folders import LOCK_NAME
 from robustqual.flighttest.integrity import sha256_file
 
-from .conftest import (assert_same_run, cli, drop_dac_override, no_traceback, start_cli,
+from .conftest import (assert_same_run, drop_dac_override, no_traceback, start_cli,
                        wait_for)
 
 
-def _file_limit(nbytes):
-    def limit():
-        resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, nbytes))
-    return limit
-
+#: ``robustqual`` runs in one interpreter, each under its own file-size limit (the soft
+#: ``RLIMIT_FSIZE``, ``ulimit -f``; Python ignores SIGXFSZ, so a write that does not fit
+#: fails with EFBIG); their exit codes as JSON.
+LIMITED = ("import json, resource, sys\nfrom robustqual.cli.main import main\ncodes = []\n"
+           "for limit, args in json.loads(sys.argv[1]):\n"
+           "    resource.setrlimit(resource.RLIMIT_FSIZE, (limit, resource.RLIM_INFINITY))\n"
+           "    codes.append(main(args))\n"
+           "print(json.dumps(codes))")
 
 # which file hits the limit first depends on the files' sizes (the samples table grows
 # with its columns); any of the named ones is a right answer
-@pytest.mark.parametrize("limit, victims", [(20_000, ("samples.parquet", "load_bands.parquet")),
-                                            (2_000, ("chunk_00000.parquet",))])
-def test_full_disk_stops_naming_the_file_then_resumes(tiny_reference, tmp_path, capsys,
-                                                      limit, victims):
+LIMITS = [(20_000, ("samples.parquet", "load_bands.parquet")), (2_000, ("chunk_00000.parquet",))]
+
+
+def test_full_disk_stops_naming_the_file_then_resumes(tiny_reference, tmp_path):
     """``ulimit -f``: a write that does not fit stops the run (exit 2, the file named);
     the run resumed with room to spare is bit-identical."""
     f, ref = tiny_reference
-    out = tmp_path / "run"
-    r = cli("run", f, "--out", out, "--no-progress", preexec_fn=_file_limit(limit))
-    assert r.returncode == 2, r.stderr
-    assert f"cannot write {out}" in r.stderr and any(v in r.stderr for v in victims)
-    assert "File too large (disk full or a file-size limit?)" in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1
+    outs = [tmp_path / f"run{limit}" for limit, _ in LIMITS]
+    runs = [(limit, ["run", str(f), "--out", str(out), "--no-progress"])
+            for (limit, _), out in zip(LIMITS, outs)]
+    r = subprocess.run([sys.executable, "-c", LIMITED, json.dumps(runs)], text=True,
+                       capture_output=True, timeout=120)
+    assert json.loads(r.stdout.splitlines()[-1]) == [2, 2], r.stderr   # after what runs say
+    said = r.stderr.strip().splitlines()
+    assert len(said) == len(LIMITS), r.stderr
     no_traceback(r.stderr)
-    assert not (out / "manifest.json").exists()
-    assert main(["run", str(f), "--out", str(out), "--no-progress", "--resume"]) == 0
-    assert_same_run(out, ref)
+    for (_, victims), out, line in zip(LIMITS, outs, said):
+        assert f"cannot write {out}" in line and any(v in line for v in victims), line
+        assert "File too large (disk full or a file-size limit?)" in line
+        assert not (out / "manifest.json").exists()
+        assert main(["run", str(f), "--out", str(out), "--no-progress", "--resume"]) == 0
+        assert_same_run(out, ref)
 
 
 #: ``robustqual`` commands in one interpreter (their exit codes as JSON): both read-only
@@ -72,7 +79,7 @@ def test_read_only_folders_are_refused_before_any_work(tiny_reference, tmp_path)
         drop = drop_dac_override if os.geteuid() == 0 else None
         r = subprocess.run([sys.executable, "-c", MAINS, json.dumps(runs)], text=True,
                            capture_output=True, timeout=120, preexec_fn=drop)
-        assert json.loads(r.stdout) == [2, 2], r.stderr
+        assert json.loads(r.stdout.splitlines()[-1]) == [2, 2], r.stderr
         new_folder, resumed = r.stderr.strip().splitlines()
         assert f"cannot create the output folder {ro / 'new'}: Permission denied" \
             in new_folder, r.stderr

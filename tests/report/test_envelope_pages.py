@@ -10,6 +10,8 @@ from robustqual.report.figure_pages import robust_page
 from robustqual.report.envelope_text import envelope_lines, robust_models_page
 from robustqual.report.text_pages import title_page
 
+from ..campaign_text import two_inputs
+
 CAMPAIGN = """
 [campaign]
 name = "env"
@@ -19,17 +21,7 @@ method = "montecarlo"
 n = 32
 dispersions = "none"
 pce_max_degree = 2
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = 0.8
-[dispersions.cx]
-distribution = "normal"
-mean = 0.0
-std = 4.0
-[epistemic]
+""" + two_inputs("0.8", "4.0") + """[epistemic]
 load_models = ["inflation_curve", "apparent_mass"]
 weights = [0.25, 0.75]
 [robust]

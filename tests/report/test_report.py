@@ -15,6 +15,8 @@ from robustqual.report import PAGES, read_run_folder
 from robustqual.report.backtest_page import backtest_page
 from robustqual.report.figure_pages import robust_page
 
+from ..campaign_text import two_inputs
+
 CAMPAIGN = """
 [campaign]
 name = "rep"
@@ -23,17 +25,7 @@ method = "saltelli"
 n = 64
 dispersions = "none"
 pce_max_degree = 3
-[trigger]
-kind = "altitude"
-[dispersions.altitude]
-distribution = "normal"
-mean = 0.0
-std = 0.8
-[dispersions.cx]
-distribution = "normal"
-mean = 0.0
-std = 4.0
-"""
+""" + two_inputs("0.8", "4.0") + """"""
 
 
 @pytest.fixture(scope="module")

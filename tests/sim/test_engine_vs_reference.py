@@ -1,6 +1,5 @@
 """The batched engine against scipy solve_ivp at tight tolerance, on the same RHS."""
 import numpy as np
-import pytest
 
 from robustqual.sim.dynamics import batch_inputs
 from robustqual.sim.engine import StopCondition, simulate
