@@ -461,7 +461,9 @@ def n_rows(s: RunSettings, d: int, sensitivity: str) -> int:
 
 
 def _scaled_rows(s: RunSettings, d: int, scales: int) -> tuple[int, float]:
-    """Trajectories the scale curve adds, and its share of a chunk's rows."""
+    """Trajectories the scale curve adds, and its share of a chunk's rows: its ``scales``
+    points but the campaign's own, whose responses are the plain rows'."""
+    scales = max(scales - 1, 0)
     if not scales:
         return 0, 0.0
     share = 2 / saltelli_step(d, s.second_order) if s.method == "saltelli" else 1.0
@@ -476,8 +478,8 @@ def run_estimate(s: RunSettings, d: int, paired: bool, sensitivity: str,
 
     ``sensitivity`` is the resolved mode (``sobol``, ``shapley``, ``none``); the main job
     asks before its optimizer, when only the number of inputs is known.  ``scales``: the
-    points of the scale curve, each evaluated on the probability rows of every chunk
-    (the primary model's only); ``models``: the ensemble's members, each evaluated on
+    points of the scale curve (the campaign's own included), each but the campaign's own
+    evaluated on the probability rows of every chunk (the primary model's only); ``models``: the ensemble's members, each evaluated on
     every row.
     """
     extra, share = _scaled_rows(s, d, scales)

@@ -224,3 +224,29 @@ def test_a_killed_run_resumes_with_the_same_scale_columns(tmp_path):
     cols = [c for c in pd.read_parquet(out / "samples.parquet").columns
             if c.startswith("scale_")]
     assert len(cols) == 3 * 3
+
+
+@pytest.mark.parametrize("method, n, extra", [("montecarlo", 64, ""),
+                                              ("saltelli", 16, "replicates = 2")])
+def test_the_estimate_counts_the_trajectories_the_curve_flies(tmp_path, monkeypatch, method,
+                                                              n, extra):
+    """The campaign's own scale is not flown again, and the estimate does not count it:
+    with the curve it exceeds the trajectories flown by what it does without one (its
+    allowance for the references)."""
+    import robustqual.sim.engine as engine
+    from robustqual.flighttest.spec import run_estimate
+
+    flown = []
+    launch = engine.launch
+    monkeypatch.setattr(engine, "launch", lambda *a: (flown.append(len(a[0])), launch(*a))[1])
+    margin = []
+    for curve in ("", "", CURVE):      # the first run flies (and caches) the Mars reference
+        flown.clear()
+        f = _file(tmp_path, f"{method}{len(margin)}", curve=curve, method=method, n=n,
+                  chunk=20, extra=extra)
+        spec = resolve_run_spec(load_campaign(f))
+        _run(f, tmp_path / f"{method}{len(margin)}")
+        scales = len(scale_grid([0.5, 2.0] if curve else [], spec.sigma_convention))
+        est = run_estimate(spec.settings, len(spec.dispersions), False, "none", 1, scales)
+        margin.append(est.trajectories - sum(flown))
+    assert 0 <= margin[1] == margin[2], margin
