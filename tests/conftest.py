@@ -1,4 +1,12 @@
-"""Shared fixtures."""
+"""Shared fixtures, and the engine made ready before the first test."""
+import fcntl
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -20,22 +28,69 @@ def rng():
     return np.random.default_rng(20261213)
 
 
-def pytest_configure(config):
-    """Compile the engine once, before any test (and before pytest-xdist starts its
-    workers, which then load it from numba's cache).
 
-    From an empty cache (a fresh clone) this is the ~20 s first-run compile, paid once
-    instead of in every worker at the same time; with a warm cache it is the cache's
-    load. ``tests/sim/test_first_run.py`` checks the cold path itself, in a subprocess
-    with a cache of its own.
+#: Environment variable naming the lock files the engine's warm-up holds while it compiles.
+_LOCKS_ENV = "ROBUSTQUAL_TEST_ENGINE_LOCKS"
+#: One warm-up: lock ``argv[1]``, say so, make ``argv[2]`` ready (from numba's cache, or a
+#: compile that fills it).
+_WARM_UP = """
+import fcntl, sys
+with open(sys.argv[1], "w") as lock:
+    fcntl.flock(lock, fcntl.LOCK_EX)
+    print("locked", flush=True)
+    if sys.argv[2] == "kernel":
+        from robustqual.sim import kernel
+        kernel.warm_up()
+    else:
+        from robustqual.bench import dispersed_earth_tests
+        from robustqual.sim.reference import simulate_reference
+        from robustqual.studies.scenarios import earth_environment
+        simulate_reference(dispersed_earth_tests(1), earth_environment("paper_fit"))
+"""
+
+
+def pytest_configure(config):
+    """Make the engine ready once, in the background, before any test needs it.
+
+    Two subprocesses (the engine's kernel, the reference's right-hand side) load it from
+    numba's cache or, from an empty cache (a fresh clone), compile it and fill the cache
+    (the ~20-30 s first-run compile), while pytest-xdist starts its workers and they
+    collect; the first test of each worker waits for them (:func:`_engine_ready`), so the
+    workers never compile it twice at once.  ``tests/sim/test_first_run.py`` checks the
+    cold path itself, in a subprocess with a cache of its own.
     """
     if hasattr(config, "workerinput"):           # an xdist worker: the controller did it
         return
-    from robustqual.bench import dispersed_earth_tests
-    from robustqual.sim import kernel
-    from robustqual.sim.reference import simulate_reference
+    folder = Path(tempfile.mkdtemp(prefix="robustqual-warm-up-"))
+    procs, locks = [], []
+    for part in ("kernel", "reference"):
+        lock = folder / f"{part}.lock"
+        p = subprocess.Popen([sys.executable, "-c", _WARM_UP, str(lock), part],
+                             stdout=subprocess.PIPE, text=True)
+        if p.stdout.readline().strip() != "locked":     # it died: tests compile alone
+            p.wait()
+            continue
+        procs.append(p)
+        locks.append(str(lock))
+    os.environ[_LOCKS_ENV] = os.pathsep.join(locks)
+    config.stash[_WARM_UPS] = (procs, folder)
 
-    if not kernel.is_compiled():
-        print("compiling the engine (first run only, ~20 s)", flush=True)
-    kernel.warm_up()
-    simulate_reference(dispersed_earth_tests(1), earth_environment("paper_fit"))
+
+def pytest_unconfigure(config):
+    procs, folder = config.stash.get(_WARM_UPS, ([], None))
+    for p in procs:
+        p.wait()
+    if folder is not None:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+_WARM_UPS = pytest.StashKey[tuple]()
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _engine_ready():
+    """Wait (once per process) until the warm-ups of :func:`pytest_configure` are done."""
+    for path in filter(None, os.environ.get(_LOCKS_ENV, "").split(os.pathsep)):
+        with open(path) as lock:
+            fcntl.flock(lock, fcntl.LOCK_SH)
+            fcntl.flock(lock, fcntl.LOCK_UN)
