@@ -394,13 +394,27 @@ DISPERSION_BOUND_PCT = 1000.0
 SIGMA_LOG_MAX = 3.0
 
 
+def _number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
 def dispersion_problem(name: str, params: dict) -> str | None:
-    """What is out of range in a dispersion's parameters (None when nothing is)."""
+    """What is out of range in a dispersion's parameters (None when nothing is).
+
+    A ``tabulated`` dispersion's lists are checked element by element here (numbers, its
+    points ``x`` within the bound); their order and the CDF's rise from 0 to 1 are the
+    distribution's own checks.
+    """
     bound = DISPERSION_BOUND.get(name, DISPERSION_BOUND_PCT)
     unit = "deg" if name in DISPERSION_BOUND else "%"
     for k, v in params.items():
+        values = list(v) if isinstance(v, (list, tuple)) else [v]
+        if not all(_number(x) for x in values):
+            return f"{k} = {v!r}: expected numbers"
+        if k == "cdf":
+            continue
         lim = SIGMA_LOG_MAX if k == "sigma_log" else bound
-        if not abs(v) <= lim:
+        if not all(abs(x) <= lim for x in values):
             return f"{k} = {v!r}: expected |{k}| <= {lim:g}" + ("" if k == "sigma_log"
                                                                else f" {unit}")
     return None

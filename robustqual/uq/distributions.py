@@ -178,14 +178,14 @@ def _check_table(name: str, p: dict):
     x, c = np.asarray(p["x"], dtype=float), np.asarray(p["cdf"], dtype=float)
     if x.ndim != 1 or x.shape != c.shape or x.size < 2:
         raise ValueError(f"dispersion {name!r} (tabulated): x and cdf must be lists of the "
-                         f"same length >= 2, got {x.shape} and {c.shape}")
+                         f"same length >= 2, got {x.size} and {c.size} values")
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(c))):
         raise ValueError(f"dispersion {name!r} (tabulated): x and cdf must be finite")
     if np.any(np.diff(x) <= 0):
         raise ValueError(f"dispersion {name!r} (tabulated): x must increase strictly")
     if np.any(np.diff(c) < 0) or c[0] != 0.0 or c[-1] != 1.0:
         raise ValueError(f"dispersion {name!r} (tabulated): cdf must rise from 0 to 1 "
-                         f"without decreasing (got {c[0]!r} ... {c[-1]!r})")
+                         f"without decreasing (got {c.tolist()})")
 
 
 def _strict_table(p: dict):

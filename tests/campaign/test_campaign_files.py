@@ -126,3 +126,17 @@ def test_atmosphere_table_resolves_into_the_spec(tmp_path):
     f.write_text(base + "[atmosphere]\nnominal = 'day.csv'\n")
     spec = resolve_run_spec(load_campaign(f))
     assert spec.atmosphere == f"profile:{tmp_path / 'day.csv'}"
+
+
+def test_a_tabulated_dispersion_in_a_file_loads_with_its_table(tmp_path):
+    """README's ``tabulated`` dispersion: its x and cdf lists pass the range checks and
+    reach the distribution (its quantiles interpolate the table)."""
+    f = tmp_path / "tab.toml"
+    f.write_text('[campaign]\nname = "tab"\n[uncertainty]\nmethod = "montecarlo"\nn = 16\n'
+                 'dispersions = "none"\n[trigger]\nkind = "altitude"\n'
+                 '[dispersions.vehicle_mass]\ndistribution = "tabulated"\n'
+                 'x = [-1.0, 0.0, 2.0]\ncdf = [0.0, 0.5, 1.0]\n')
+    spec = resolve_run_spec(load_campaign(f))
+    (d,) = [d for d in spec.dispersions if d.name == "vehicle_mass"]
+    np.testing.assert_allclose(d.ppf(np.array([0.0, 0.25, 0.5, 0.75, 1.0])),
+                               [-1.0, -0.5, 0.0, 1.0, 2.0])

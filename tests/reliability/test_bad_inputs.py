@@ -25,8 +25,19 @@ def _add(table_line, line, text=T):
 
 
 CORR = "\n[correlations]\npairs = {}\n"
+TABULATED = '\n[dispersions.vehicle_mass]\ndistribution = "tabulated"\nx = {}\ncdf = {}\n'
 #: name -> (campaign text, extra arguments, what the message must say)
 CASES = {
+    "tabulated text point": (T + TABULATED.format('[-1.0, "a", 1.0]', "[0.0, 0.5, 1.0]"), [],
+                             "[dispersions.vehicle_mass]: x = [-1.0, 'a', 1.0]: expected "
+                             "numbers"),
+    "tabulated point 5000 %": (T + TABULATED.format("[-1.0, 0.0, 5000.0]", "[0.0, 0.5, 1.0]"),
+                               [], "x = [-1.0, 0.0, 5000.0]: expected |x| <= 1000 %"),
+    "tabulated falling cdf": (T + TABULATED.format("[-1.0, 0.0, 1.0]", "[0.0, 0.7, 0.5]"), [],
+                              "cdf must rise from 0 to 1 without decreasing (got [0.0, 0.7, "
+                              "0.5])"),
+    "tabulated lengths": (T + TABULATED.format("[-1.0, 0.0]", "[0.0, 0.5, 1.0]"), [],
+                          "x and cdf must be lists of the same length >= 2, got 2 and 3"),
     "empty file": ("", [], "the campaign file is empty"),
     "only comments": ("# nothing here\n", [], "the campaign file is empty"),
     "invalid TOML": ("[design\nmass = 3", [], "invalid TOML"),
