@@ -43,7 +43,7 @@ from ..flighttest.backtest import format_backtest
 from ..studies.calibration_posterior import av4_posterior
 from .av4_backtest import backtest_campaign
 from .problems import deterministic_design, optimize_estimate
-from .riskmap import format_riskmap, run_riskmap
+from .riskmap import RISKMAP_OUTPUTS, format_riskmap, riskmap_estimate, run_riskmap
 
 __all__ = ["RunFailed", "RunInterrupted", "MainJobResult", "default_out", "engine_ready",
            "uncertainty_spec", "backtest_stage", "design_stage", "run_main_job",
@@ -147,6 +147,8 @@ def _estimates(c: Campaign, names, executor, workers) -> list:
                         1 if executor == "serial" else workers, scales, models)]
     if not c.has("design") and c.has("optimize"):
         out.insert(0, optimize_estimate(c, 1))
+    if c.has("riskmap"):
+        out.append(riskmap_estimate(c))
     return out
 
 
@@ -241,14 +243,27 @@ def run_robust_job(c: Campaign, out: Path | None = None, *, force: bool = False,
                           say=say, where=c.file)
 
 
+def _riskmap_room(out: Path, force: bool):
+    """A risk map goes into a new folder or beside a run's results, never over an earlier
+    risk map unless ``force``."""
+    there = [f for f in RISKMAP_OUTPUTS if (out / f).exists()]
+    if there and not force:
+        raise ValueError(f"output folder {out} already holds a risk map ({', '.join(there)}); "
+                         "--force replaces it, or choose another --out")
+
+
 def run_riskmap_job(c: Campaign, out: Path | None = None, *, progress: bool = True,
-                    say=_quiet) -> dict:
+                    force: bool = False, say=_quiet) -> dict:
     """``robustqual riskmap``: the risk map of ``[riskmap]`` under the campaign's
     dispersions, around the design under study (the deterministic optimum with
     ``[optimize]`` and no ``[design]``); marks the robust optimum of ``out``, if any."""
     check_uncertainty(c)
     out = Path(out) if out else default_out(c)
+    est = riskmap_estimate(c)
+    say(est.line())
+    est.check(c.file)
     with FolderLock(out, "riskmap", say):
+        _riskmap_room(out, force)
         engine_ready(say)
         c = design_stage(c, say)
         return run_riskmap(c, uncertainty_spec(c), out, progress=progress, say=say)

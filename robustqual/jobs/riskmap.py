@@ -37,11 +37,20 @@ import numpy as np
 import pandas as pd
 
 from ..campaign.sections import Campaign, RiskMapSection
+from ..flighttest.budget import Estimate
+from ..flighttest.integrity import write_json_atomic
 from ..flighttest.spec import RunSpec
 from ..studies.responses import DESIGN_VARIABLES
 from .design_risk import common_samples, design_probabilities, risk_grid, risk_mass_band
+from .problems import optimize_estimate
 
-__all__ = ["LEVELS", "run_riskmap", "format_riskmap"]
+__all__ = ["LEVELS", "RISKMAP_OUTPUTS", "run_riskmap", "format_riskmap", "riskmap_estimate"]
+
+#: What a risk map writes into its folder.
+RISKMAP_OUTPUTS = ("riskmap.json", "riskmap_grid.parquet", "riskmap_mass.parquet",
+                   "riskmap_grid.png", "riskmap_mass.png")
+#: Bytes kept per design of the grid (its probabilities and intervals). [B]
+_DESIGN_BYTES = 400
 
 #: Probability contours drawn and summarized. [-]
 LEVELS = (0.5, 0.8, 0.9, 0.95)
@@ -59,6 +68,9 @@ def _marks(c: Campaign, out: Path) -> dict:
         except (ValueError, KeyError, TypeError) as exc:
             raise ValueError(f"{f}: not a robust optimum to mark ({exc!r}); expected "
                              f"'robust_design' with {list(DESIGN_VARIABLES)}") from None
+        if not np.all(np.isfinite(d)):
+            raise ValueError(f"{f}: robust_design = {dict(zip(DESIGN_VARIABLES, d.tolist()))}"
+                             " is not finite: nothing to mark (rerun robustqual robust)")
         marks["robust"] = ("robust optimum", d)
     return marks
 
@@ -131,6 +143,20 @@ def _figures(grid, mass, s, out: Path):
         plt.close(fig)
 
 
+def riskmap_estimate(c: Campaign) -> Estimate:
+    """Memory and time of ``[riskmap]`` before any work (:mod:`~robustqual.flighttest.budget`):
+    every grid design, mass and marked optimum flies all the common samples, and each mass
+    is one deterministic optimization."""
+    rm = c.riskmap
+    designs = rm.n_fpa * rm.n_altitude
+    opt = optimize_estimate(c, 1, n_runs=rm.n_masses)
+    flown = (designs + rm.n_masses + 2) * rm.n_samples + opt.trajectories
+    return Estimate("risk map", f"[riskmap] n_fpa = {rm.n_fpa}, n_altitude = "
+                    f"{rm.n_altitude}, n_samples = {rm.n_samples}, n_masses = {rm.n_masses}",
+                    flown, max(min(rm.chunk_size, designs * rm.n_samples), opt.batch),
+                    designs + rm.n_masses, _DESIGN_BYTES)
+
+
 def run_riskmap(c: Campaign, spec: RunSpec, out, *, progress: bool = False,
                 say=None) -> dict:
     """The risk maps of a campaign's ``[riskmap]`` table under the run's dispersions.
@@ -187,16 +213,8 @@ def run_riskmap(c: Campaign, spec: RunSpec, out, *, progress: bool = False,
     mass.to_parquet(out / "riskmap_mass.parquet", index=False)
     _figures(grid, mass, s, out)
     s["time_s"] = time.perf_counter() - t0
-    (out / "riskmap.json").write_text(json.dumps(s, indent=2, default=_jsonable))
+    write_json_atomic(out / "riskmap.json", s)       # strict JSON: NaN as null
     return s
-
-
-def _jsonable(o):
-    if isinstance(o, (np.generic,)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(f"not JSON serializable: {type(o)}")
 
 
 def format_riskmap(s: dict) -> str:

@@ -140,7 +140,7 @@ def test_replicated_qmc_samples_give_student_t_intervals(tmp_path):
 
 
 @pytest.mark.parametrize("text, msg", [
-    ("[riskmap]\nn_fpa = 1\n", "[riskmap]: n_fpa = 1: expected >= 2"),
+    ("[riskmap]\nn_fpa = 1\n", "[riskmap]: n_fpa = 1: expected in [2, 10000]"),
     ("[riskmap]\naltitude_m = [44000.0, 34000.0]\n", "altitude_m = [44000.0, 34000.0]: "
      "expected lower < upper"),
     ("[riskmap]\nflight_path_angle_deg = [-100.0, 0.0]\n", "flight_path_angle_deg = "
@@ -150,6 +150,13 @@ def test_replicated_qmc_samples_give_student_t_intervals(tmp_path):
      "expected a power of two >= 2 times replicates (8)"),
     ("[riskmap]\nn_sample = 10\n", "unknown key 'n_sample'"),
     ("[riskmap]\nvehicle_mass_kg = -1.0\n", "vehicle_mass_kg = -1.0: expected >= 0 kg"),
+    ("[riskmap]\nn_fpa = 100000000\n", "[riskmap]: n_fpa = 100000000: expected in [2, 10000]"),
+    ("[riskmap]\nn_samples = 100000000\n", "n_samples = 100000000: expected in [2, 10000000]"),
+    ("[riskmap]\nchunk_size = 0\n", "chunk_size = 0: expected in [1, 10000000]"),
+    # 4 million designs x 1,000 samples: the estimate refuses it before any work
+    (DISPERSED.replace("n_fpa = 5", "n_fpa = 2000").replace("n_altitude = 5", "n_altitude = 2000")
+     .replace("n_samples = 48", "n_samples = 1000"), "[riskmap] n_fpa = 2000, n_altitude = "
+     "2000, n_samples = 1000, n_masses = 8: the risk map would run about"),
 ])
 def test_bad_riskmap_values_exit_2_naming_the_field(tmp_path, capsys, text, msg):
     f = tmp_path / "bad.toml"
@@ -193,6 +200,8 @@ def test_riskmap_command_writes_tables_figures_and_marks_the_robust_optimum(tmp_
     assert m["deterministic"]["label"] == "design ([design] table)"
     assert m["deterministic"]["on_grid_slice"] and not m["robust"]["on_grid_slice"]
     assert m["robust"]["altitude_m"] == 39050.0 and 0 <= m["robust"]["p_all_within"] <= 1
+    said = printed.split("estimate for the risk map: ")[1]
+    assert int(said.split(" trajectories")[0].replace(",", "")) >= (20 + 2 + 2) * 32
     for png in ("riskmap_grid.png", "riskmap_mass.png"):
         assert (out / png).stat().st_size > 10_000
     run = SimpleNamespace(path=out)
@@ -200,6 +209,34 @@ def test_riskmap_command_writes_tables_figures_and_marks_the_robust_optimum(tmp_
         fig = make(run)
         assert fig is not None and len(fig.axes) >= 3
     assert risk_map_page(SimpleNamespace(path=tmp_path)) is None       # no risk map there
+    # a second risk map into the folder: refused unless --force (the first one kept)
+    before = (out / "riskmap.json").read_bytes()
+    assert main(["riskmap", str(f), "--out", str(out), "--no-progress"]) == 2
+    assert "already holds a risk map (riskmap.json, riskmap_grid.parquet" in \
+        capsys.readouterr().err
+    assert (out / "riskmap.json").read_bytes() == before
+    assert main(["riskmap", str(f), "--out", str(out), "--no-progress", "--force"]) == 0
+    assert (out / "riskmap.json").read_bytes() != before              # its time_s at least
+
+
+def test_a_non_finite_robust_optimum_is_refused_before_the_map(tmp_path, capsys):
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "robust_optimum.json").write_text(json.dumps(
+        {"robust_design": {"vehicle_mass_kg": 2700.0, "altitude_m": None,
+                           "flight_path_angle_deg": -20.0}}))
+    assert main(["riskmap", str(f), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "robust_optimum.json: not a robust optimum to mark" in err, err
+    (out / "robust_optimum.json").write_text(
+        '{"robust_design": {"vehicle_mass_kg": 2700.0, "altitude_m": NaN, '
+        '"flight_path_angle_deg": -20.0}}')
+    assert main(["riskmap", str(f), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "is not finite: nothing to mark" in err and "Traceback" not in err, err
+    assert not (out / "riskmap.json").exists()
 
 
 def test_main_job_runs_the_risk_map_stage_and_the_report_shows_it(tmp_path):

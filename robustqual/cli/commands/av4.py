@@ -19,11 +19,13 @@ def _arguments(p):
 def _run(args) -> int:
     from ...campaign import load_campaign
     from ...flighttest.backtest import format_backtest
+    from ...flighttest.integrity import json_safe
     from ...jobs.av4_backtest import backtest_campaign
 
     c = load_campaign(args.campaign)
     r = backtest_campaign(c, args.n, args.seed)
-    print(json.dumps(r, indent=2) if args.json else format_backtest(r))
+    print(json.dumps(json_safe(r), indent=2, allow_nan=False) if args.json     # NaN: null
+          else format_backtest(r))
     return 0
 
 

@@ -20,12 +20,14 @@ def _validate_arguments(p):
 
 
 def _validate(args) -> int:
+    from ...flighttest.integrity import json_safe
     from ...sim.kernel import warm_up
     from ...studies.validate import format_report, validation_report
 
     warm_up(lambda text: print(text, file=sys.stderr, flush=True))
     rep = validation_report(args.model_set, table4=args.json or args.table4)
-    print(json.dumps(rep, indent=2) if args.json else format_report(rep))
+    print(json.dumps(json_safe(rep), indent=2, allow_nan=False) if args.json
+          else format_report(rep))
     return 0
 
 
@@ -42,11 +44,13 @@ def _bench_arguments(b):
 
 def _bench(args) -> int:
     from ...bench import format_bench, run_bench
+    from ...flighttest.integrity import json_safe
 
     say = None if args.json else (lambda m: print(f"... {m}", file=sys.stderr))
     b = run_bench(n=args.n, n_loop=args.n_loop, repeats=args.repeats, n_memory=args.n_memory,
                   chunk_size=args.chunk_size, progress=say)
-    print(json.dumps(b, indent=2) if args.json else format_bench(b))
+    print(json.dumps(json_safe(b), indent=2, allow_nan=False) if args.json
+          else format_bench(b))
     return 0
 
 

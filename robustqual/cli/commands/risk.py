@@ -17,6 +17,8 @@ def _arguments(p):
     p.add_argument("--out", help="output folder (default out/<campaign name>); a "
                    "robust_optimum.json there is marked")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--force", action="store_true",
+                   help="replace an earlier risk map in --out")
 
 
 def _run(args) -> int:
@@ -26,7 +28,7 @@ def _run(args) -> int:
 
     c = load_campaign(args.campaign)
     out = Path(args.out) if args.out else default_out(c)
-    s = run_riskmap_job(c, out, progress=not args.no_progress, say=_say)
+    s = run_riskmap_job(c, out, progress=not args.no_progress, force=args.force, say=_say)
     print(format_riskmap(s))
     print(f"tables and figures in {out}/ (riskmap_grid.parquet, riskmap_mass.parquet, "
           f"riskmap_*.png, riskmap.json; {s['time_s']:.0f} s)")
