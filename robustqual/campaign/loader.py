@@ -12,7 +12,6 @@ import numpy as np
 
 from ..config import ConfigError, Option, check_table, load_toml
 from ..flighttest.day_atmosphere import NOMINALS
-from ..flighttest.scale_curve import campaign_scale, scale_grid
 from ..flighttest.uncertain import UNCERTAIN_INPUTS
 from ..uq.distributions import DISTRIBUTIONS, TABLE_KINDS, Dispersion
 from .schema import RANGE_TABLES, SCHEMA, TABLES, check_run_settings, dispersion_problem
@@ -141,21 +140,14 @@ def _atmosphere(values: dict, raw: dict, path: Path):
 
 
 def _check_epistemic(values: dict, raw: dict, path: Path):
-    """``[epistemic]``: a prior needs a curve, and the curve a point besides the
-    campaign's own k (its sigma convention)."""
+    """``[epistemic]``: a prior needs a curve (which always holds both readings, so that
+    it has two points at least)."""
     e, given = values["epistemic"], raw.get("epistemic", {})
     where = f"{path} [epistemic]"
-    if not e["scale_factors"]:
-        if "scale_prior" in given:
-            raise ConfigError(f"{where} scale_prior = {e['scale_prior']!r}: there is no "
-                              "scale curve (scale_factors is empty or missing); expected "
-                              "scale_factors with it, or no scale_prior")
-        return
-    conv = values["uncertainty"]["sigma_convention"]
-    if len(scale_grid(e["scale_factors"], conv)) < 2:
-        raise ConfigError(f"{where} scale_factors = {e['scale_factors']!r}: only the "
-                          f"campaign's own k = {campaign_scale(conv):.4g} ([uncertainty] "
-                          f"sigma_convention = {conv!r}); expected at least one other scale")
+    if not e["scale_factors"] and "scale_prior" in given:
+        raise ConfigError(f"{where} scale_prior = {e['scale_prior']!r}: there is no "
+                          "scale curve (scale_factors is empty or missing); expected "
+                          "scale_factors with it, or no scale_prior")
 
 
 def _check_correlation_matrix(pairs, path):

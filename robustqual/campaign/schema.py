@@ -359,8 +359,8 @@ SCHEMA = {
                expect=f"a list of at most {SCALE_POINTS} distinct numbers in (0, "
                       f"{SCALE_MAX:g}]: multiples k of the AV-4 differences as the "
                       "targeting sigma (1/3: the 3-sigma reading, 1: the 1-sigma one)",
-               help="dispersion scales of the scale curve (empty: no curve); the "
-                    "campaign's own k is added"),
+               help="dispersion scales of the scale curve (empty: no curve); both "
+                    "readings, k = 1/3 and 1, are added"),
         Option("scale_prior", str, "log_uniform", choices=SCALE_PRIORS,
                help="prior of the predictive answer over the scales: log_uniform "
                     "(Jeffreys, on the grid's range) or none"),

@@ -59,15 +59,15 @@ def _snapped(f: float, points) -> float:
 
 
 def scale_grid(factors, sigma_convention: str) -> tuple:
-    """The sorted grid: ``factors`` with the campaign's ``k`` added (a factor within
-    :data:`SNAP_RTOL` of it, or of either reading in :data:`SCALE_MARKS`, becomes that
-    point, so that ``0.3333`` is the 3-sigma point under either convention); empty
-    without factors."""
+    """The sorted grid: ``factors`` with the campaign's ``k`` and both readings of
+    :data:`SCALE_MARKS` added (issue 10: the curve shows the 1-sigma and the 3-sigma
+    answers whatever the factors); a factor within :data:`SNAP_RTOL` of one of those
+    becomes that point, so that ``0.3333`` is the 3-sigma point under either convention.
+    Empty without factors."""
     if not factors:
         return ()
-    kc = campaign_scale(sigma_convention)
-    points = (kc, *SCALE_MARKS.values())
-    return tuple(sorted({_snapped(f, points) for f in factors} | {kc}))
+    points = (campaign_scale(sigma_convention), *SCALE_MARKS.values())
+    return tuple(sorted({_snapped(f, points) for f in factors} | set(points)))
 
 
 def scale_column(j: int, response: str) -> str:

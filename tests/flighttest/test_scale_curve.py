@@ -56,8 +56,8 @@ def test_the_campaigns_own_scale_is_the_plain_run_bit_for_bit(tmp_path, method, 
     b = pd.read_parquet(tmp_path / "plain" / "samples.parquet")
     pd.testing.assert_frame_equal(a[b.columns], b, check_exact=True)
     curve = s["epistemic"]["scale_curve"]
-    assert [c["scale"] for c in curve] == [0.5, 1.0, 2.0]        # 1-sigma: k = 1 added
-    j = 1
+    assert [c["scale"] for c in curve] == [1 / 3, 0.5, 1.0, 2.0]   # both readings added
+    j = 2
     for r in RESPONSES:
         assert np.array_equal(a[scale_column(j, r)].to_numpy(), b[r].to_numpy(),
                               equal_nan=True)
@@ -74,7 +74,7 @@ def test_the_campaigns_own_scale_is_the_plain_run_bit_for_bit(tmp_path, method, 
     assert s["epistemic"]["scale_marks"] == {"3-sigma": 1 / 3, "1-sigma": 1.0,
                                              "campaign": 1.0}
     q = s["epistemic"]["predictive"]
-    assert q["prior"] == "log_uniform" and q["n_obs"] == 1 and len(q["weights"]) == 3
+    assert q["prior"] == "log_uniform" and q["n_obs"] == 1 and len(q["weights"]) == 4
     assert q["p_all_within"] == pytest.approx(
         sum(w * c["p_all_within"] for w, c in zip(q["weights"], curve)), abs=1e-15)
     assert {k: p["epistemic"][k] for k in ("scale_curve", "scale_marks", "predictive")} == \
@@ -141,7 +141,9 @@ def test_both_readings_snap_onto_the_grid_under_either_convention():
     # TOML has no 1/3: 0.3333 is the 3-sigma reading also in a 1-sigma campaign
     assert scale_grid([0.3333, 0.5, 2.0], "1-sigma") == (1 / 3, 0.5, 1.0, 2.0)
     assert scale_grid([0.1, 1.0005], "3-sigma") == (0.1, 1 / 3, 1.0)
-    assert scale_grid([0.34], "3-sigma") == (1 / 3, 0.34)       # 2 % off: its own point
+    assert scale_grid([0.34], "3-sigma") == (1 / 3, 0.34, 1.0)  # 2 % off: its own point
+    assert scale_grid([0.5, 2.0], "3-sigma") == (1 / 3, 0.5, 1.0, 2.0)   # both readings
+    assert scale_grid([1.0], "3-sigma") == (1 / 3, 1.0)      # a curve of the two readings
 
 
 BAD = [
@@ -154,7 +156,6 @@ BAD = [
     ("scale_factors = [true, 2.0]", "expected a list"),
     ('scale_factors = []\nscale_prior = "log_uniform"', "there is no scale curve"),
     ('scale_prior = "none"', "there is no scale curve"),
-    ("scale_factors = [1.0]", "only the campaign's own k = 1"),
     ('scale_factors = [0.5, 2.0]\nscale_prior = "uniform"',
      "scale_prior = 'uniform': expected one of ['log_uniform', 'none']"),
     ("scale_factor = [0.5]", "unknown key 'scale_factor'"),
@@ -223,7 +224,7 @@ def test_a_killed_run_resumes_with_the_same_scale_columns(tmp_path):
     assert_same_run(out, ref)
     cols = [c for c in pd.read_parquet(out / "samples.parquet").columns
             if c.startswith("scale_")]
-    assert len(cols) == 3 * 3
+    assert len(cols) == 4 * 3
 
 
 @pytest.mark.parametrize("method, n, extra", [("montecarlo", 64, ""),
