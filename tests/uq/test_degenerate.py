@@ -25,6 +25,16 @@ def rounding_level(X):
     return C + ULP * (X[:, 0] > 0)
 
 
+def rounding_about_zero(X):
+    """Mean about 0 (a percent difference), spread 5.6e-17: the relative rule is blind."""
+    return ULP / 2 * np.sin(1000.0 * X[:, 0])
+
+
+def underflow(X):
+    """1e-300 x1: its variance underflows to 0 (no division by it may fail)."""
+    return 1e-300 * X[:, 0]
+
+
 def mostly_failed(X):
     y = ishigami(X)
     y[X[:, 1] > 1.5] = np.nan             # x2 ~ U(-pi, pi): 26 % of the samples fail
@@ -40,6 +50,8 @@ def test_near_constant_output_is_the_issue_case():
 
 @pytest.mark.parametrize("fun, words", [(constant, "constant (0.7 in all"),
                                         (rounding_level, "constant up to rounding"),
+                                        (rounding_about_zero, "constant up to rounding"),
+                                        (underflow, "constant up to rounding"),
                                         (mostly_failed, "samples failed")])
 def test_every_engine_gives_a_note_and_no_indices(fun, words):
     space = ishigami_space()
@@ -73,3 +85,9 @@ def test_degenerate_rule_thresholds():
     assert "only 1 finite" in degenerate_note(np.array([1.0, np.nan]), max_nan_share=0.6)
     with pytest.raises(ValueError, match="max_nan_share = 1.5"):
         degenerate_note(x, max_nan_share=1.5)
+    # absolute floor: a spread of 1e-12 about 0 is none; 1e-11 is one; 0 turns it off
+    assert "std 1e-12 <= 1e-12" in degenerate_note(1e-12 * x / x.std())
+    assert degenerate_note(1e-11 * x / x.std()) is None
+    assert degenerate_note(1e-13 * x / x.std(), abs_std_tol=0.0) is None
+    with pytest.raises(ValueError, match="abs_std_tol = -1"):
+        degenerate_note(x, abs_std_tol=-1)
