@@ -130,6 +130,10 @@ def _preflight(test, space, where):
     if not np.all(np.isfinite(df[list(RESPONSES)].to_numpy())):
         st = df.earth_status.iloc[0]
         why = "" if st == "stop_mach" else f"Earth status {st}"
+        if st == "out_of_atmosphere":
+            atm = test.environment.atmosphere
+            why += (f" (the atmosphere, {atm.source or atm.name}, covers {atm.h_min:,.0f} "
+                    f"to {atm.h_max:,.0f} m)")
         why += "" if df.mars_status.iloc[0] == "stop_mach" else \
             f" Mars status {df.mars_status.iloc[0]}"
         raise ValueError(f"{where}: the nominal test (design {test.design.to_dict()}, every "

@@ -232,6 +232,20 @@ def mars_glenn(h_max: float = 50_000.0, gamma: float = MARS_GAMMA,
                       source="NASA Glenn Research Center Mars atmosphere curve fit")
 
 
+def _numbers(df, column: str, path) -> np.ndarray:
+    """Column ``column`` of a profile as floats; a cell that is not a number is named
+    (file, column, row and value)."""
+    import pandas as pd
+
+    values = pd.to_numeric(df[column], errors="coerce").to_numpy(float)
+    bad = np.isnan(values) & df[column].notna().to_numpy()     # text, not an empty cell
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise ValueError(f"atmosphere profile {str(path)!r}, column {column}, row {i + 1}: "
+                         f"value {df[column].iloc[i]!r}, expected a number")
+    return values
+
+
 def from_profile(path, gamma: float = MARS_GAMMA, gas_constant: float = MARS_GAS_CONSTANT,
                  gravity: float = MARS_GRAVITY, name: str = "profile") -> Atmosphere:
     """A user-supplied atmosphere profile.
@@ -256,15 +270,17 @@ def from_profile(path, gamma: float = MARS_GAMMA, gas_constant: float = MARS_GAS
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"atmosphere profile {str(path)!r} does not exist")
-    df = pd.read_csv(path, comment="#")
+    try:
+        df = pd.read_csv(path, comment="#", encoding="utf-8")
+    except (UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise ValueError(f"atmosphere profile {str(path)!r}: not a CSV table of UTF-8 text "
+                         f"({type(exc).__name__}: {str(exc).splitlines()[0]})") from None
     need = ["altitude_m", "density_kg_m3", "speed_of_sound_m_s"]
     missing = [c for c in need if c not in df.columns]
     if missing:
         raise ValueError(f"atmosphere profile {str(path)!r} lacks column(s) {missing}; "
                          f"expected columns {need}, found {list(df.columns)}")
-    h = df["altitude_m"].to_numpy(float)
-    rho = df["density_kg_m3"].to_numpy(float)
-    a = df["speed_of_sound_m_s"].to_numpy(float)
+    h, rho, a = (_numbers(df, c, path) for c in need)
     if len(h) < 2:
         raise ValueError(f"atmosphere profile {str(path)!r} needs at least two rows")
     for col, arr in (("altitude_m", h), ("density_kg_m3", rho), ("speed_of_sound_m_s", a)):
@@ -274,12 +290,12 @@ def from_profile(path, gamma: float = MARS_GAMMA, gas_constant: float = MARS_GAS
         if np.any(bad):
             i = int(np.argmax(bad))
             raise ValueError(f"atmosphere profile {str(path)!r}, column {col}, row {i + 1}: "
-                             f"value {arr[i]!r}, expected a finite positive number")
+                             f"value {float(arr[i])!r}, expected a finite positive number")
     if np.any(np.diff(h) <= 0):
         i = int(np.argmax(np.diff(h) <= 0)) + 1
         raise ValueError(f"atmosphere profile {str(path)!r}, column altitude_m, row {i + 1}: "
                          f"altitudes must increase strictly ({h[i - 1]} then {h[i]})")
-    g = (df["gravity_m_s2"].to_numpy(float) if "gravity_m_s2" in df.columns
+    g = (_numbers(df, "gravity_m_s2", path) if "gravity_m_s2" in df.columns
          else np.full_like(h, gravity))
     lo = np.ceil(h[0] / GRID_SPACING_M) * GRID_SPACING_M
     hi = np.floor(h[-1] / GRID_SPACING_M) * GRID_SPACING_M

@@ -91,12 +91,22 @@ def test_profile_reproduces_its_rows_and_interpolates_log_linearly(tmp_path):
     ("altitude_m,density_kg_m3,speed_of_sound_m_s\n0,1,300\n0,1,300\n", "increase strictly"),
     ("altitude_m,density_kg_m3,speed_of_sound_m_s\n0,1,300\n10,-1,300\n",
      "density_kg_m3, row 2"),
+    ("altitude_m,density_kg_m3,speed_of_sound_m_s\n0,1,300\n10,abc,300\n",
+     "column density_kg_m3, row 2: value 'abc', expected a number"),
+    ("altitude_m,density_kg_m3,speed_of_sound_m_s\n0,1,300\n10,,300\n",
+     "column density_kg_m3, row 2: value nan, expected a finite positive number"),
+    ("altitude_m,density_kg_m3,speed_of_sound_m_s,gravity_m_s2\n0,1,300,9.8\n10,1,300,g\n",
+     "column gravity_m_s2, row 2: value 'g', expected a number"),
+    (b"altitude_m,density_kg_m3,speed_of_sound_m_s\n0,1,300\n10,\xff,300\n",
+     "not a CSV table of UTF-8 text"),
+    ("", "not a CSV table of UTF-8 text"),
 ])
 def test_profile_errors_name_column_and_row(tmp_path, body, match):
     f = tmp_path / "bad.csv"
-    f.write_text(body)
-    with pytest.raises(ValueError, match=match):
+    f.write_bytes(body if isinstance(body, bytes) else body.encode())
+    with pytest.raises(ValueError, match=match) as e:
         from_profile(f)
+    assert str(f) in str(e.value)
 
 
 def test_registry_lists_valid_names():

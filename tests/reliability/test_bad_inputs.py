@@ -174,3 +174,19 @@ def test_a_bad_file_in_a_subprocess(tmp_path):
     assert r.returncode == 2, r.stderr
     assert message in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
     no_traceback(r.stderr)
+
+
+def test_a_profile_below_the_design_is_named_with_its_range(tmp_path, capsys):
+    """A nominal profile that ends below the line-stretch altitude: the message says which
+    atmosphere and what altitudes it covers."""
+    prof = tmp_path / "low.csv"
+    prof.write_text("altitude_m,density_kg_m3,speed_of_sound_m_s\n0,1.2,340\n30000,0.018,301\n")
+    f = tmp_path / "low.toml"
+    f.write_text(_add("[trigger]", "", T) + f'[atmosphere]\nnominal = "{prof}"\n'
+                 'variability = "explicit"\ndensity_sigma_pct = 1.0\ntemperature_sigma_K = 1.0\n'
+                 'source = "test"\ndensity_temperature_correlation = 0.0\n')
+    assert main(["run", str(f), "--out", str(tmp_path / "o"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "Earth status out_of_atmosphere (the atmosphere, user profile low.csv, covers 0 " \
+        "to 30,000 m)" in err, err
+    no_traceback(err)
