@@ -20,9 +20,14 @@ check of the targeting model, the deploy q and Mach) is compared with what was f
   their own dispersion, by construction.
 
 The band of a quantity is informative when its central 95 % half-width is at most
-:data:`INFORMATIVE_HALFWIDTH_PCT` of its median.  A campaign's own
-``[dispersions.<name>]`` tables are not part of the backtest: they describe the 30 m
-Earth test (its vehicle mass, angle, canopy), not AV-4.
+:data:`INFORMATIVE_HALFWIDTH_PCT` of its median.
+
+The model is the campaign's own: the AV-4 builder's inputs it uses (``[uncertainty]
+inputs``; none with ``dispersions = "none"``), with its ``[dispersions.<name>]`` tables of
+AV-4 inputs (targeting, atmosphere, constants) in their place, as in the run; a constant's
+table is its spread about the posterior median.  Tables of the 30 m Earth test's own
+inputs (its vehicle mass, angle, canopy) have no AV-4 counterpart and are left out.  An
+input the model does not disperse flies at its expected value.
 """
 from __future__ import annotations
 
@@ -66,6 +71,10 @@ class BacktestModel:
     model_set : str
     n, seed : Monte Carlo samples and seed
     rtol : integrator tolerance
+    inputs : the AV-4 builder's inputs the model uses (None: all of the trigger's; empty:
+        none, as with ``dispersions = "none"``)
+    overrides : the campaign's own dispersions of AV-4 inputs (:data:`AV4_INPUTS`), each
+        in place of the builder's of its name
     """
 
     trigger: str
@@ -76,6 +85,8 @@ class BacktestModel:
     n: int = 20_000
     seed: int = 1
     rtol: float = 1e-7
+    inputs: tuple | None = None
+    overrides: tuple = ()
 
 
 def av4_expected() -> DeployState:
@@ -97,21 +108,36 @@ def forecast_day(model_set: str = DEFAULT_MODEL_SET) -> tuple[float, float]:
 
 
 def backtest_space(bm: BacktestModel, load_model: str):
-    """The backtest's inputs for a load model: targeting, atmosphere (at the expected
-    altitude, no bias), ``load_constant`` and ``alpha`` about their medians.
+    """The backtest's inputs for a load model: the builder's targeting, atmosphere (at the
+    expected altitude, no bias), ``load_constant`` and ``alpha`` about their medians, as
+    far as the model uses them, with its own dispersions in their place.
 
     Returns
     -------
     space : InputSpace
     roles : tuple of str
+
+    Raises
+    ------
+    ValueError
+        If the model disperses no AV-4 input.
     """
     day = day_variability(replace(bm.atmosphere, include_bias=False),
                           float(av4_expected().altitude[0]))
     atm, pairs = atmosphere_dispersions(day)
     med = {k: p.median for k, p in bm.posterior.posteriors.items()}
-    disp = (targeting_dispersions(bm.trigger, bm.sigma_convention) + atm
-            + constant_dispersions(bm.posterior, load_model, med))
+    disp = [d for d in (targeting_dispersions(bm.trigger, bm.sigma_convention) + atm
+                        + constant_dispersions(bm.posterior, load_model, med))
+            if bm.inputs is None or d.name in bm.inputs]
+    for o in bm.overrides:
+        if o.name in AV4_INPUTS:
+            disp = [d for d in disp if d.name != o.name] + [o]
+    if not disp:
+        raise ValueError("the campaign's dispersion model disperses no AV-4 input (expected "
+                         "dispersions = 'av4' or [dispersions.<name>] tables of "
+                         f"{sorted(AV4_INPUTS)}): nothing to backtest")
     names = [d.name for d in disp]
+    pairs = [p for p in pairs if p[0] in names and p[1] in names]
     corr = None
     if pairs:
         corr = np.eye(len(disp))
@@ -140,7 +166,10 @@ def backtest_samples(bm: BacktestModel, load_model: str, X=None) -> pd.DataFrame
     space, _ = backtest_space(bm, load_model)
     if X is None:
         X = space.transform(sample_unit("montecarlo", bm.n, space.d, bm.seed))
-    cols = dict(zip(space.names, np.atleast_2d(X).T))
+    X = np.atleast_2d(X)
+    cols = dict(zip(space.names, X.T))
+    for name in AV4_INPUTS:                 # not dispersed: at its expected value
+        cols.setdefault(name, np.zeros(len(X)))
     s_fc, dT_fc = forecast_day(bm.model_set)
     rho_scale = s_fc * (1.0 + cols["atm_density"] / 100.0)
     dT = dT_fc + cols["atm_temperature"]
@@ -156,7 +185,7 @@ def backtest_samples(bm: BacktestModel, load_model: str, X=None) -> pd.DataFrame
     inp = av4_inputs(load_model_code(load_model), consts, t_fill=np.nan, rho_scale=rho_scale,
                      dT=dT, h0=state.altitude, v0=state.velocity, model_set=bm.model_set)
     r = simulate(inp, env, StopCondition("time"), t_max=_T_END, rtol=bm.rtol)
-    out = {f"in_{n}": v for n, v in cols.items()}
+    out = {f"in_{n}": cols[n] for n in space.names}
     out.update(Fp_max=np.where(r.ok, r.fp_max, np.nan),
                fill_time_s=np.where(r.ok, r.t_fill, np.nan), deploy_q_Pa=state.q,
                deploy_mach=state.mach, deploy_altitude_m=state.altitude,

@@ -74,3 +74,47 @@ def test_default_campaign_passes_its_own_backtest(model):
     count = 100 * np.mean(df.Fp_max.to_numpy() < 72_043.0)
     assert r["models"]["apparent_mass"]["Fp_max"]["flown_percentile"] == pytest.approx(
         count, abs=1e-12)
+
+
+def _campaign(tmp_path, body):
+    f = tmp_path / "c.toml"
+    f.write_text(DEFAULT.read_text().split("[robust]")[0] + body)
+    return load_campaign(f)
+
+
+def test_the_backtest_flies_the_campaigns_own_tables_and_inputs(tmp_path, model):
+    """Issue 9: the backtest judges the campaign's dispersion model, so its tables of AV-4
+    inputs replace the builder's (as in the run), its ``inputs`` choose the builder's, and
+    tables of Earth-test inputs are left out."""
+    base = {d.name: d for d in backtest_space(model, "inflation_curve")[0].dispersions}
+    c = _campaign(tmp_path, '[dispersions.mach]\ndistribution = "normal"\nmean = 0.0\n'
+                  'std = 10.0\n[dispersions.vehicle_mass]\ndistribution = "normal"\n'
+                  'mean = 0.0\nstd = 1.0\n')
+    space, roles = backtest_space(backtest_model(c), "inflation_curve")
+    got = {d.name: d for d in space.dispersions}
+    assert got["mach"].params == {"mean": 0.0, "std": 10.0} != base["mach"].params
+    assert "vehicle_mass" not in got and set(got) == set(base)
+    assert got["dynamic_pressure"].params == base["dynamic_pressure"].params
+    text = DEFAULT.read_text().split("[robust]")[0].replace(
+        'load_model = "inflation_curve"', 'load_model = "inflation_curve"\n'
+        'inputs = ["mach", "dynamic_pressure"]')
+    (tmp_path / "i.toml").write_text(text)
+    space, roles = backtest_space(backtest_model(load_campaign(tmp_path / "i.toml")),
+                                  "inflation_curve")
+    assert list(space.names) == ["mach", "dynamic_pressure"] and roles == ("targeting",) * 2
+    df = backtest_samples(backtest_model(load_campaign(tmp_path / "i.toml"), n=8),
+                          "inflation_curve")
+    assert set(df.filter(like="in_").columns) == {"in_mach", "in_dynamic_pressure"}
+    assert np.all(np.isfinite(df.Fp_max))
+
+
+def test_a_model_without_av4_inputs_is_refused(tmp_path, capsys):
+    from robustqual.cli.main import main
+
+    f = tmp_path / "none.toml"
+    f.write_text(DEFAULT.read_text().split("[robust]")[0].replace(
+        'dispersions = "av4"', 'dispersions = "none"') +
+        '[dispersions.vehicle_mass]\ndistribution = "normal"\nmean = 0.0\nstd = 1.0\n')
+    assert main(["backtest", str(f), "--n", "100"]) == 2
+    err = capsys.readouterr().err
+    assert "disperses no AV-4 input" in err and "Traceback" not in err, err
