@@ -32,16 +32,17 @@ def _part(path: Path) -> str:
         "__init__.py" else "__init__"
 
 
-def _imported_parts(path: Path):
+def _imported_parts(path: Path, text: str | None = None):
+    """The parts of robustqual that module ``path`` (its source ``text``) imports."""
     pkg = list(path.relative_to(ROOT.parent).with_suffix("").parts)[:-1]   # its package
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(ast.parse(path.read_text() if text is None else text)):
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = pkg[:len(pkg) - node.level + 1]
                 mod = base + (node.module.split(".") if node.module else [])
             else:
                 mod = node.module.split(".")
-            names = [mod] if node.module else [mod + [a.name] for a in node.names]
+            names = [mod + [a.name] for a in node.names]     # a name may be a sub-package
         elif isinstance(node, ast.Import):
             names = [a.name.split(".") for a in node.names]
         else:
@@ -60,6 +61,18 @@ def test_imports_only_from_lower_layers(path):
     bad = {p for p in _imported_parts(path)
            if p not in (part, "__init__") and p not in _BELOW[part]}
     assert not bad, f"{path.relative_to(ROOT)} ({part}) imports {sorted(bad)}"
+
+
+def test_the_import_rule_sees_every_spelling():
+    """``from robustqual import flighttest`` is an import of flighttest, as the relative
+    and dotted spellings are; ``__version__`` is the top-level package's."""
+    here = ROOT / "uq" / "degenerate.py"
+    for line in ("from robustqual import flighttest", "from .. import flighttest",
+                 "from ..flighttest import spec", "import robustqual.flighttest.spec",
+                 "from robustqual.flighttest.spec import RunSpec"):
+        assert list(_imported_parts(here, line)) == ["flighttest"], line
+    assert list(_imported_parts(here, "from robustqual import __version__")) == ["__init__"]
+    assert list(_imported_parts(here, "from . import sampling")) == ["uq"]
 
 
 def test_no_function_over_80_lines():

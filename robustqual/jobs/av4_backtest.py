@@ -8,20 +8,32 @@ from ..flighttest.dispersions import AV4_INPUTS
 from ..studies.calibration_posterior import av4_posterior
 from ..uq import Dispersion
 
-__all__ = ["backtest_model", "backtest_campaign"]
+__all__ = ["backtest_model", "backtest_inputs", "backtest_campaign"]
 
 
 def backtest_model(c: Campaign, n: int | None = None, seed: int | None = None) -> BacktestModel:
     """The campaign's dispersion model as the backtest needs it: the builder's inputs it
     uses and its own tables of AV-4 inputs (runs the AV-4 calibration posterior of both
     load models, once per process)."""
+    names, own = backtest_inputs(c)
     post = av4_posterior(c.calibration, c.campaign.model_set)
-    own = tuple(Dispersion(d.name, d.distribution, dict(d.params), d.source)
-                for d in c.dispersions if d.name in AV4_INPUTS)
     return BacktestModel(c.trigger.kind, c.uncertainty.sigma_convention, c.atmosphere, post,
                          c.campaign.model_set, c.backtest.n if n is None else n,
                          c.backtest.seed if seed is None else seed, c.uncertainty.rtol,
-                         inputs=builder_names(c), overrides=own)
+                         inputs=names, overrides=own)
+
+
+def backtest_inputs(c: Campaign) -> tuple:
+    """The AV-4 builder's inputs the campaign uses and its own dispersions of AV-4 inputs
+    (checked before any work: a model with none of them has nothing to backtest)."""
+    names = builder_names(c)
+    own = tuple(Dispersion(d.name, d.distribution, dict(d.params), d.source)
+                for d in c.dispersions if d.name in AV4_INPUTS)
+    if not names and not own:
+        raise ValueError(f"{c.file}: the campaign's dispersion model disperses no AV-4 input "
+                         "(expected dispersions = 'av4' or [dispersions.<name>] tables of "
+                         f"{sorted(AV4_INPUTS)}): nothing to backtest")
+    return names, own
 
 
 def backtest_campaign(c: Campaign, n: int | None = None, seed: int | None = None) -> dict:

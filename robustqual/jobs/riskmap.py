@@ -75,6 +75,17 @@ def _marks(c: Campaign, out: Path) -> dict:
     return marks
 
 
+def _some_design_flies(grid: pd.DataFrame, c: Campaign):
+    """Refuse a grid on which no design has a probability (every trajectory failed)."""
+    if grid.p_all_within.notna().any():
+        return
+    rm = c.riskmap
+    raise ValueError(f"{c.file} [riskmap]: every trajectory of all {len(grid)} designs "
+                     f"failed (flight_path_angle_deg = {list(rm.flight_path_angle_deg)}, "
+                     f"altitude_m = {list(rm.altitude_m)} at {grid.vehicle_mass_kg.iloc[0]:g}"
+                     " kg): no probability to map; expected a grid where the test flies")
+
+
 def _region(grid: pd.DataFrame, level: float) -> dict:
     """Where P(all within) >= level on the grid: count, share and bounding ranges."""
     sel = grid[grid.p_all_within >= level]
@@ -190,6 +201,7 @@ def run_riskmap(c: Campaign, spec: RunSpec, out, *, progress: bool = False,
     X, rep = common_samples(test.space, rm)
     mass_kg = rm.vehicle_mass_kg or c.design.vehicle_mass_kg
     grid = risk_grid(test, rm, mass_kg, X, rep, st.band_pct, st.conf, progress)
+    _some_design_flies(grid, c)
     t_grid, cpu_grid = time.perf_counter() - t0, time.process_time() - c0
     say(f"  grid: {len(grid) * len(X):,} trajectories in {t_grid:.1f} s; mass band "
         f"({rm.n_masses} optimizations) ...")

@@ -16,7 +16,8 @@ Mars atmosphere and the canopy mass.  Two sets are offered:
 ``reconstructed`` (and its ensemble ``reconstructed_b``, ...)
     The joint reconstruction of :mod:`robustqual.studies.reconstruct`: C_D0(M) knots,
     Earth vehicle C_D, Mars drag area, canopy mass and the switches below fitted to the
-    paper's Tables 2-4 inside sourced bands (``robustqual/data/reconstruction_ensemble.toml``).
+    paper's Tables 2-4 inside bands (their sources and assumptions in the data files;
+    ``robustqual/data/reconstruction_ensemble.toml``).
 
 Both hand-made sets use: US76 on Earth; the NASA Glenn Mars fit with gamma 1.29 and R
 188.92 J/(kg K) in the speed of sound; the AV-4 vehicle (3.51 m, C_D 1.5) for Earth tests;

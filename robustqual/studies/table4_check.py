@@ -29,9 +29,8 @@ GAMMA_TARGET_DEG = 10.0
 
 #: Why a target group is missed, as far as the reconstruction (robustqual reconstruct) shows.
 WHY_MISSED = {
-    "table2": "the fill time is the worst cell: the printed 0.56 s carries +-0.9 % of "
-              "rounding, and the two Table 2 loads share one C_D0 at Mach 2.1 through C_x "
-              "1.529 and k0 1.426",
+    "table2": "the printed 0.56 s fill time carries +-0.9 % of rounding, and the two "
+              "Table 2 loads share one C_D0 at Mach 2.1 through C_x 1.529 and k0 1.426",
     "table3_inflation_curve": "the C_D0(M) above Mach 2 decides it; the joint "
                               "reconstruction (reconstructed) trades Table 3 against Table 4, "
                               "the fit to Tables 2-3 alone (reconstructed_tables23) meets it",
@@ -39,7 +38,7 @@ WHY_MISSED = {
                             "the steady drag at full inflation is 5 k0 / (alpha (rho_t2 / "
                             "rho_inf) C_D0), larger than at AV-4 where C_D0 is lower "
                             "(MODELING_NOTES 6)",
-    "table4_paper_design_flown": "no model set inside the sourced bands reproduces it: fitted "
+    "table4_paper_design_flown": "no model set inside the bands reproduces it: fitted "
                                  "to Table 4 alone the best still misses (robustqual "
                                  "reconstruct, conflicts); on dFp_max = 0 at the paper's "
                                  "mass and angle, dt_M1.5 and dFp_avg cannot both take the "
@@ -111,5 +110,17 @@ def validation_targets(rep: dict) -> dict:
                 [("flight_path_angle_deg", g["model"] - g["paper"])], GAMMA_TARGET_DEG, "deg")
     for name, t in out.items():
         if not t["met"]:
-            t["why"] = WHY_MISSED[name]
+            t["why"] = _why(name, t, rep.get("model_set", ""))
     return out
+
+
+def _why(name: str, t: dict, model_set: str) -> str:
+    """Why a target is missed: its worst cell, then what the reconstruction found (for the
+    reconstructed sets, which it explains)."""
+    head = "no finite cell" if t["worst"] is None else (
+        f"the worst cell is {t['worst']} ({t['worst_error']:+.3g} {t['unit']} against "
+        f"+-{t['tolerance']:g})")
+    if model_set.startswith("reconstructed"):
+        return f"{head}; from the reconstruction (robustqual reconstruct): {WHY_MISSED[name]}"
+    return (f"{head}; {model_set!r} is not the reconstruction, so the reconstruction's "
+            "explanations (robustqual reconstruct) do not apply to it")

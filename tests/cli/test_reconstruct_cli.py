@@ -59,6 +59,9 @@ def test_validate_json_has_the_table4_block(monkeypatch, capsys):
     for v in t.values():
         assert v["met"] == (v["missed_by"] == 0.0)
         assert v["met"] or v["why"]
+        if not v["met"]:                 # its own worst cell, then the reconstruction's view
+            assert v["why"].startswith(f"the worst cell is {v['worst']} (") and \
+                "from the reconstruction (robustqual reconstruct)" in v["why"]
 
 
 def test_an_ensemble_member_flies_in_simulate(tmp_path, capsys):
@@ -68,3 +71,15 @@ def test_an_ensemble_member_flies_in_simulate(tmp_path, capsys):
     assert main(["simulate", "--model-set", names[0], "--planet", "mars", "--altitude",
                  "8000", "--mass", "4000", "--out", str(out)]) == 0
     assert "Mach 1.500" in capsys.readouterr().out
+
+
+def test_why_names_the_sets_own_worst_cell():
+    """Another set's missed target is explained by its own worst cell, not by the
+    reconstruction's findings."""
+    from robustqual.studies.table4_check import _why
+
+    t = {"worst": "apparent_mass_peak_load_N", "worst_error": -2.16, "unit": "%",
+         "tolerance": 0.5}
+    why = _why("table2", t, "paper_fit")
+    assert why.startswith("the worst cell is apparent_mass_peak_load_N (-2.16 % against +-0.5)")
+    assert "'paper_fit' is not the reconstruction" in why and "fill time" not in why

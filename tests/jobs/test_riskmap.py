@@ -265,3 +265,20 @@ def test_a_corrupt_robust_optimum_stops_before_the_map(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "robust_optimum.json: not a robust optimum to mark" in err
     assert "Traceback" not in err
+
+
+def test_a_grid_where_nothing_flies_is_refused(tmp_path, capsys):
+    """Every trajectory of the grid fails (80-85 deg at 1-1.5 km): a message naming the
+    grid, not a NaN maximum (or pandas' error); nothing is written."""
+    f = tmp_path / "allfail.toml"
+    f.write_text(DISPERSED.replace("flight_path_angle_deg = [-40.0, 0.0]",
+                                   "flight_path_angle_deg = [80.0, 85.0]")
+                 .replace("altitude_m = [38000.0, 40000.0]", "altitude_m = [1000.0, 1500.0]")
+                 .replace("n_fpa = 5", "n_fpa = 2").replace("n_altitude = 5", "n_altitude = 2")
+                 .replace("n_samples = 48", "n_samples = 4"))
+    out = tmp_path / "o"
+    assert main(["riskmap", str(f), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "[riskmap]: every trajectory of all 4 designs failed (flight_path_angle_deg = " \
+        "[80.0, 85.0], altitude_m = [1000.0, 1500.0] at 2641.4 kg)" in err, err
+    assert "Traceback" not in err and not (out / "riskmap.json").exists()

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 from ..parsing import int_at_least, nonnegative_int
 from . import Command
@@ -20,9 +21,12 @@ def _run(args) -> int:
     from ...campaign import load_campaign
     from ...flighttest.backtest import format_backtest
     from ...flighttest.integrity import json_safe
-    from ...jobs.av4_backtest import backtest_campaign
+    from ...jobs.av4_backtest import backtest_campaign, backtest_inputs
+    from ...sim.kernel import warm_up
 
     c = load_campaign(args.campaign)
+    backtest_inputs(c)                                 # a model to backtest, before any work
+    warm_up(lambda text: print(text, file=sys.stderr, flush=True))   # stdout: the JSON
     r = backtest_campaign(c, args.n, args.seed)
     print(json.dumps(json_safe(r), indent=2, allow_nan=False) if args.json     # NaN: null
           else format_backtest(r))

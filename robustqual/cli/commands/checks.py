@@ -11,7 +11,7 @@ from . import Command
 
 def _validate_arguments(p):
     p.add_argument("--json", action="store_true", help="print JSON (with Table 4: the "
-                   "paper's optima flown and re-optimised, about a minute)")
+                   "paper's optima flown and re-optimised, a few seconds more)")
     p.add_argument("--table4", action="store_true", help="text output with Table 4 too")
     from ...studies.scenarios import DEFAULT_MODEL_SET, MODEL_SETS
 

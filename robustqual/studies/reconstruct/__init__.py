@@ -1,7 +1,8 @@
 """Reconstruction of the paper's unpublished aerodynamic model from its Tables 2-4.
 
 Modules: :mod:`.targets` (the paper's table cells and their tolerances),
-:mod:`.parameters` (the unknowns, their sourced bands, the discrete switches),
+:mod:`.parameters` (the unknowns, their bands, sourced or labelled assumptions, the
+discrete switches),
 :mod:`.residuals` (model values of the cells for one model set), :mod:`.fit` (bounded
 least squares), :mod:`.ensemble` (the fits within the paper's rounding of the best),
 :mod:`.report`, :mod:`.files` (the shipped data files), :mod:`.landscape` (the Table 4
