@@ -72,7 +72,20 @@ def table4_report(model_set, models=("inflation_curve", "apparent_mass"),
                                    for r in RESPONSES},
             "reoptimised": {v: _pair(x[i], t4[model][v])
                             for i, v in enumerate(TABLE4_DESIGN_VARIABLES)},
-            "reoptimised_feasible": bool(opt.feasible)})
+            "reoptimised_feasible": bool(opt.feasible),
+            "reoptimised_at_bounds": _at_bounds(x, DEFAULT_BOUNDS)})
+    return out
+
+
+def _at_bounds(x, bounds: dict) -> list:
+    """The design variables of ``x`` on an edge of their ``bounds`` (within 1e-6 of the
+    range): the optimum there is the box's, not the problem's."""
+    out = []
+    for v, xi in zip(TABLE4_DESIGN_VARIABLES, x):
+        lo, hi = bounds[v]
+        for edge, name in ((lo, "lower"), (hi, "upper")):
+            if abs(xi - edge) <= 1e-6 * (hi - lo):
+                out.append(f"{v} ({name} bound {edge:g})")
     return out
 
 

@@ -148,6 +148,9 @@ def _table4_lines(rep: dict) -> list[str]:
             for k, v in e[part].items():
                 lines.append(f"  {e['load_model']:<16s} {k:<22s} {v['paper']:10.2f} "
                              f"{v['model']:10.2f}   ({part.replace('_', ' ')})")
+        if e.get("reoptimised_at_bounds"):
+            lines.append(f"  {e['load_model']:<16s} re-optimised on the search box's edge: "
+                         f"{', '.join(e['reoptimised_at_bounds'])}")
     return lines
 
 

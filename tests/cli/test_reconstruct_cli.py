@@ -50,6 +50,11 @@ def test_validate_json_has_the_table4_block(monkeypatch, capsys):
         for part in ("paper_design_flown", "reoptimised"):
             for v in e[part].values():
                 assert set(v) == {"model", "paper"}
+    for e in rep["table4"]:                       # an optimum on the box's edge is said
+        assert isinstance(e["reoptimised_at_bounds"], list)
+        for v, b in zip(e["reoptimised"], ("vehicle_mass_kg", "altitude_m",
+                                           "flight_path_angle_deg")):
+            assert v == b
     ic = rep["table4"][0]
     assert ic["reoptimised"]["flight_path_angle_deg"]["paper"] == 1.62
     assert ic["paper_design_flown"]["dt_mach15_pct"]["paper"] == 7.63
@@ -83,3 +88,14 @@ def test_why_names_the_sets_own_worst_cell():
     why = _why("table2", t, "paper_fit")
     assert why.startswith("the worst cell is apparent_mass_peak_load_N (-2.16 % against +-0.5)")
     assert "'paper_fit' is not the reconstruction" in why and "fill time" not in why
+
+
+def test_an_optimum_on_the_box_edge_is_named():
+    from robustqual.studies.earth_problem import DEFAULT_BOUNDS
+    from robustqual.studies.table4_check import _at_bounds
+
+    assert _at_bounds([2500.0, 39000.0, -70.0], DEFAULT_BOUNDS) == \
+        ["flight_path_angle_deg (lower bound -70)"]
+    assert _at_bounds([4500.0, 39000.0, -20.0], DEFAULT_BOUNDS) == \
+        ["vehicle_mass_kg (upper bound 4500)"]
+    assert _at_bounds([2500.0, 39000.0, -20.0], DEFAULT_BOUNDS) == []
