@@ -106,11 +106,24 @@ def _read(run):
     if not all((run.path / f).is_file() for f in RISKMAP_FILES):
         return None
     try:
-        return (json.loads((run.path / "riskmap.json").read_text()),
+        return (_with_nan(json.loads((run.path / "riskmap.json").read_text())),
                 pd.read_parquet(run.path / "riskmap_grid.parquet"),
                 pd.read_parquet(run.path / "riskmap_mass.parquet"))
     except Exception as exc:  # noqa: BLE001 - any unreadable file
         raise ValueError(f"run folder {str(run.path)!r}: unreadable risk map ({exc})") from None
+
+
+def _with_nan(s: dict) -> dict:
+    """The summary with the probabilities that strict JSON holds as null (a marked design
+    or a mass whose every sample failed) back as NaN, for the figures."""
+    def num(v):
+        return float("nan") if v is None else v
+    for m in s.get("marked", {}).values():
+        for k in ("p_all_within", "p_all_within_lo", "p_all_within_hi"):
+            m[k] = num(m.get(k))
+    if "mass" in s:
+        s["mass"]["p_all_within"] = [num(v) for v in s["mass"]["p_all_within"]]
+    return s
 
 
 def risk_map_page(run):

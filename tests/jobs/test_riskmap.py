@@ -282,3 +282,19 @@ def test_a_grid_where_nothing_flies_is_refused(tmp_path, capsys):
     assert "[riskmap]: every trajectory of all 4 designs failed (flight_path_angle_deg = " \
         "[80.0, 85.0], altitude_m = [1000.0, 1500.0] at 2641.4 kg)" in err, err
     assert "Traceback" not in err and not (out / "riskmap.json").exists()
+
+
+def test_the_pages_read_null_probabilities_as_nan(tmp_path):
+    """Strict JSON holds a marked design's failed probability as null: the pages draw it
+    (as NaN), they do not fail on it."""
+    from robustqual.report.riskmap_pages import _with_nan
+
+    s = {"marked": {"robust": {"p_all_within": None, "p_all_within_lo": None,
+                               "p_all_within_hi": 0.5, "label": "robust optimum"}},
+         "mass": {"p_all_within": [0.9, None]}}
+    out = _with_nan(s)
+    m = out["marked"]["robust"]
+    assert np.isnan(m["p_all_within"]) and np.isnan(m["p_all_within_lo"])
+    assert m["p_all_within_hi"] == 0.5
+    assert out["mass"]["p_all_within"][0] == 0.9 and np.isnan(out["mass"]["p_all_within"][1])
+    assert f"{m['p_all_within']:.3f}" == "nan"
