@@ -74,14 +74,15 @@ def test_random_kills_then_resume_is_bit_identical(tmp_path):
 
 
 def test_sequential_run_resumes_after_kills_bit_identical(tmp_path):
-    """Issue 13: a sequential run (doubling, 4 stages here) killed between and within
-    stages resumes to the same stages, rows and interval."""
+    """Issue 13: a sequential run (doubling, 4 stages here) killed at a seeded moment
+    (after 1-2 chunks, between or within its stages) resumes to the same stages, rows and
+    interval (the slow random-kill test kills three times)."""
     f = write_campaign(tmp_path, n=64, chunk=64, extra=SEQUENTIAL, method="sobol")
     ref = reference_run(tmp_path, f)
     st = json.loads((ref / "sequential.json").read_text())["states"]
     assert len(st) >= 3 and st[-1]["reached"]
     out = tmp_path / "killed"
-    codes = _random_kills(tmp_path, f, out, seed=1313, n_kills=2, most_chunks=2)
+    codes = _random_kills(tmp_path, f, out, seed=1313, n_kills=1, most_chunks=2)
     assert -signal.SIGKILL in codes
     assert_same_run(out, ref)
 
