@@ -91,6 +91,7 @@ def _workers_up(p, n=2):
     return lambda: len(children(p.pid)) >= n
 
 
+@pytest.mark.slow      # 64k samples three times; R/test_pool_half_sent_result.py kills workers fast
 def test_a_dead_process_worker_stops_the_run_cleanly(tmp_path, medium_reference):
     f, ref = medium_reference
     out = tmp_path / "run"
