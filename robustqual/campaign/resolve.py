@@ -233,6 +233,6 @@ def resolve_run_spec(campaign: Campaign,
         sigma_convention=u.sigma_convention, settings=u.settings,
         trigger=campaign.trigger.kind, atmosphere=campaign.atmosphere.nominal_name,
         roles=roles, calibration=None if posterior is None else posterior.summary(),
-        scale_factors=scale_grid(campaign.epistemic.scale_factors, u.sigma_convention),
+        scale_factors=scale_grid(campaign.epistemic.scale_factors),
         scale_prior=campaign.epistemic.scale_prior,
         ensemble=_ensemble(campaign, {c.model_set: posterior, **(posteriors or {})}))

@@ -50,6 +50,7 @@ from .dispersions import AV4_INPUTS, constant_dispersions, targeting_dispersions
 from .trigger import TARGETING_INPUTS, DeployState, deploy_state
 
 __all__ = ["INFORMATIVE_HALFWIDTH_PCT", "BacktestModel", "forecast_day", "av4_expected",
+           "require_av4_input",
            "backtest_space", "backtest_samples", "band", "run_backtest", "format_backtest"]
 
 INFORMATIVE_HALFWIDTH_PCT = 25.0
@@ -107,6 +108,16 @@ def forecast_day(model_set: str = DEFAULT_MODEL_SET) -> tuple[float, float]:
     return s, float(p["temperature"]) * ((a / float(p["speed_of_sound"])) ** 2 - 1.0)
 
 
+def require_av4_input(inputs, overrides, where: str = ""):
+    """Refuse a model that disperses no AV-4 input: no builder input (``inputs`` empty,
+    not None) and no dispersion of its own (:class:`BacktestModel`'s fields)."""
+    if inputs is not None and not inputs and not overrides:
+        raise ValueError(f"{where + ': ' if where else ''}the campaign's dispersion model "
+                         "disperses no AV-4 input (expected dispersions = 'av4' or "
+                         f"[dispersions.<name>] tables of {sorted(AV4_INPUTS)}): nothing to "
+                         "backtest")
+
+
 def backtest_space(bm: BacktestModel, load_model: str):
     """The backtest's inputs for a load model: the builder's targeting, atmosphere (at the
     expected altitude, no bias), ``load_constant`` and ``alpha`` about their medians, as
@@ -122,6 +133,7 @@ def backtest_space(bm: BacktestModel, load_model: str):
     ValueError
         If the model disperses no AV-4 input.
     """
+    require_av4_input(bm.inputs, bm.overrides)
     day = day_variability(replace(bm.atmosphere, include_bias=False),
                           float(av4_expected().altitude[0]))
     atm, pairs = atmosphere_dispersions(day)
@@ -130,12 +142,7 @@ def backtest_space(bm: BacktestModel, load_model: str):
                         + constant_dispersions(bm.posterior, load_model, med))
             if bm.inputs is None or d.name in bm.inputs]
     for o in bm.overrides:
-        if o.name in AV4_INPUTS:
-            disp = [d for d in disp if d.name != o.name] + [o]
-    if not disp:
-        raise ValueError("the campaign's dispersion model disperses no AV-4 input (expected "
-                         "dispersions = 'av4' or [dispersions.<name>] tables of "
-                         f"{sorted(AV4_INPUTS)}): nothing to backtest")
+        disp = [d for d in disp if d.name != o.name] + [o]
     names = [d.name for d in disp]
     pairs = [p for p in pairs if p[0] in names and p[1] in names]
     corr = None

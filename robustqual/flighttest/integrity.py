@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["WriteError", "sha256_file", "sha256_array", "sha256_text", "json_safe", "write_bytes_atomic",
-           "write_json_atomic", "write_parquet_atomic", "read_json", "ChunkEntry", "Ledger",
+__all__ = ["WriteError", "sha256_file", "sha256_array", "sha256_text", "json_safe",
+           "strict_json", "write_bytes_atomic", "write_json_atomic", "write_parquet_atomic", "read_json", "ChunkEntry", "Ledger",
            "LEDGER_FORMAT"]
 
 LEDGER_FORMAT = "robustqual-ledger-1"
@@ -112,9 +112,15 @@ def write_bytes_atomic(path, data: bytes):
         _fail(path, tmp, exc)
 
 
+def strict_json(obj, indent: int | None = 2) -> str:
+    """``json_safe(obj)`` as strict JSON text (no NaN/Infinity: non-finite numbers are
+    null), for files and for the commands' ``--json``."""
+    return json.dumps(json_safe(obj), indent=indent, allow_nan=False, sort_keys=False)
+
+
 def write_json_atomic(path, obj, indent: int | None = 2) -> str:
-    """Write ``json_safe(obj)`` as strict JSON (no NaN/Infinity); returns the text."""
-    text = json.dumps(json_safe(obj), indent=indent, allow_nan=False, sort_keys=False)
+    """Write ``obj`` as strict JSON (:func:`strict_json`) atomically; returns the text."""
+    text = strict_json(obj, indent)
     write_bytes_atomic(path, text.encode())
     return text
 

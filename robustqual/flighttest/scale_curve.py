@@ -58,15 +58,15 @@ def _snapped(f: float, points) -> float:
     return near[0] if near else float(f)
 
 
-def scale_grid(factors, sigma_convention: str) -> tuple:
-    """The sorted grid: ``factors`` with the campaign's ``k`` and both readings of
-    :data:`SCALE_MARKS` added (issue 10: the curve shows the 1-sigma and the 3-sigma
-    answers whatever the factors); a factor within :data:`SNAP_RTOL` of one of those
-    becomes that point, so that ``0.3333`` is the 3-sigma point under either convention.
-    Empty without factors."""
+def scale_grid(factors) -> tuple:
+    """The sorted grid: ``factors`` with both readings of :data:`SCALE_MARKS` added (issue
+    10: the curve shows the 1-sigma and the 3-sigma answers whatever the factors; the
+    campaign's own ``k`` is one of them); a factor within :data:`SNAP_RTOL` of a reading
+    becomes it, so that ``0.3333`` is the 3-sigma point under either convention.  Empty
+    without factors."""
     if not factors:
         return ()
-    points = (campaign_scale(sigma_convention), *SCALE_MARKS.values())
+    points = tuple(SCALE_MARKS.values())
     return tuple(sorted({_snapped(f, points) for f in factors} | set(points)))
 
 

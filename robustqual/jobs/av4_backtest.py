@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from ..campaign import builder_names
 from ..campaign.sections import Campaign
-from ..flighttest.backtest import BacktestModel, run_backtest
+from ..flighttest.backtest import BacktestModel, require_av4_input, run_backtest
 from ..flighttest.dispersions import AV4_INPUTS
 from ..studies.calibration_posterior import av4_posterior
 from ..uq import Dispersion
@@ -29,10 +29,7 @@ def backtest_inputs(c: Campaign) -> tuple:
     names = builder_names(c)
     own = tuple(Dispersion(d.name, d.distribution, dict(d.params), d.source)
                 for d in c.dispersions if d.name in AV4_INPUTS)
-    if not names and not own:
-        raise ValueError(f"{c.file}: the campaign's dispersion model disperses no AV-4 input "
-                         "(expected dispersions = 'av4' or [dispersions.<name>] tables of "
-                         f"{sorted(AV4_INPUTS)}): nothing to backtest")
+    require_av4_input(names, own, str(c.file) if c.file else "")
     return names, own
 
 

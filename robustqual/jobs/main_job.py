@@ -141,7 +141,7 @@ def _estimates(c: Campaign, names, executor, workers) -> list:
     u = c.uncertainty
     correlated = any(r != 0 for _, _, r in c.correlations.pairs)
     mode = ("shapley" if correlated else "sobol") if u.sensitivity == "auto" else u.sensitivity
-    scales = len(scale_grid(c.epistemic.scale_factors, u.sigma_convention))
+    scales = len(scale_grid(c.epistemic.scale_factors))
     models = len(c.epistemic.pairs(c.campaign.model_set, u.load_model))
     out = [run_estimate(u.settings, len(names), c.mars.reference == "paired", mode,
                         1 if executor == "serial" else workers, scales, models)]

@@ -134,16 +134,16 @@ def test_the_scaled_targeting_sigma_is_k_times_the_av4_difference(tmp_path):
         for disp in sp.dispersions:
             assert disp.params["std"] == pytest.approx(k * abs(d[disp.name]), rel=1e-14)
     assert sr.spaces[1].dispersions == space.dispersions         # k_c: the same inputs
-    assert scale_grid([], "3-sigma") == ()
+    assert scale_grid([]) == ()
 
 
 def test_both_readings_snap_onto_the_grid_under_either_convention():
     # TOML has no 1/3: 0.3333 is the 3-sigma reading also in a 1-sigma campaign
-    assert scale_grid([0.3333, 0.5, 2.0], "1-sigma") == (1 / 3, 0.5, 1.0, 2.0)
-    assert scale_grid([0.1, 1.0005], "3-sigma") == (0.1, 1 / 3, 1.0)
-    assert scale_grid([0.34], "3-sigma") == (1 / 3, 0.34, 1.0)  # 2 % off: its own point
-    assert scale_grid([0.5, 2.0], "3-sigma") == (1 / 3, 0.5, 1.0, 2.0)   # both readings
-    assert scale_grid([1.0], "3-sigma") == (1 / 3, 1.0)      # a curve of the two readings
+    assert scale_grid([0.3333, 0.5, 2.0]) == (1 / 3, 0.5, 1.0, 2.0)
+    assert scale_grid([0.1, 1.0005]) == (0.1, 1 / 3, 1.0)
+    assert scale_grid([0.34]) == (1 / 3, 0.34, 1.0)  # 2 % off: its own point
+    assert scale_grid([0.5, 2.0]) == (1 / 3, 0.5, 1.0, 2.0)   # both readings
+    assert scale_grid([1.0]) == (1 / 3, 1.0)      # a curve of the two readings
 
 
 BAD = [
@@ -247,7 +247,7 @@ def test_the_estimate_counts_the_trajectories_the_curve_flies(tmp_path, monkeypa
                   chunk=20, extra=extra)
         spec = resolve_run_spec(load_campaign(f))
         _run(f, tmp_path / f"{method}{len(margin)}")
-        scales = len(scale_grid([0.5, 2.0] if curve else [], spec.sigma_convention))
+        scales = len(scale_grid([0.5, 2.0] if curve else []))
         est = run_estimate(spec.settings, len(spec.dispersions), False, "none", 1, scales)
         margin.append(est.trajectories - sum(flown))
     assert 0 <= margin[1] == margin[2], margin

@@ -1,7 +1,6 @@
 """``robustqual backtest``: would the campaign's uncertainty model have predicted AV-4?"""
 from __future__ import annotations
 
-import json
 import sys
 
 from ..parsing import int_at_least, nonnegative_int
@@ -20,7 +19,7 @@ def _arguments(p):
 def _run(args) -> int:
     from ...campaign import load_campaign
     from ...flighttest.backtest import format_backtest
-    from ...flighttest.integrity import json_safe
+    from ...flighttest.integrity import strict_json
     from ...jobs.av4_backtest import backtest_campaign, backtest_inputs
     from ...sim.kernel import warm_up
 
@@ -28,8 +27,7 @@ def _run(args) -> int:
     backtest_inputs(c)                                 # a model to backtest, before any work
     warm_up(lambda text: print(text, file=sys.stderr, flush=True))   # stdout: the JSON
     r = backtest_campaign(c, args.n, args.seed)
-    print(json.dumps(json_safe(r), indent=2, allow_nan=False) if args.json     # NaN: null
-          else format_backtest(r))
+    print(strict_json(r) if args.json else format_backtest(r))
     return 0
 
 

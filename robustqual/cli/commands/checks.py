@@ -2,7 +2,6 @@
 ``robustqual bench`` (the batched engine against a per-sample solve_ivp loop)."""
 from __future__ import annotations
 
-import json
 import sys
 
 from ..parsing import count, nonnegative_int
@@ -20,14 +19,13 @@ def _validate_arguments(p):
 
 
 def _validate(args) -> int:
-    from ...flighttest.integrity import json_safe
+    from ...flighttest.integrity import strict_json
     from ...sim.kernel import warm_up
     from ...studies.validate import format_report, validation_report
 
     warm_up(lambda text: print(text, file=sys.stderr, flush=True))
     rep = validation_report(args.model_set, table4=args.json or args.table4)
-    print(json.dumps(json_safe(rep), indent=2, allow_nan=False) if args.json
-          else format_report(rep))
+    print(strict_json(rep) if args.json else format_report(rep))
     return 0
 
 
@@ -44,13 +42,12 @@ def _bench_arguments(b):
 
 def _bench(args) -> int:
     from ...bench import format_bench, run_bench
-    from ...flighttest.integrity import json_safe
+    from ...flighttest.integrity import strict_json
 
     say = None if args.json else (lambda m: print(f"... {m}", file=sys.stderr))
     b = run_bench(n=args.n, n_loop=args.n_loop, repeats=args.repeats, n_memory=args.n_memory,
                   chunk_size=args.chunk_size, progress=say)
-    print(json.dumps(json_safe(b), indent=2, allow_nan=False) if args.json
-          else format_bench(b))
+    print(strict_json(b) if args.json else format_bench(b))
     return 0
 
 

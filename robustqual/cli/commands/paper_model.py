@@ -1,7 +1,6 @@
 """``robustqual reconstruct``: the paper's unpublished model reconstructed from its tables."""
 from __future__ import annotations
 
-import json
 
 from . import Command
 
@@ -16,7 +15,7 @@ def _arguments(p):
 
 
 def _run(args) -> int:
-    from ...flighttest.integrity import json_safe
+    from ...flighttest.integrity import strict_json
     from ...jobs.reconstruction import run_reconstruct
     from ...sim.kernel import warm_up
     from ...studies.reconstruct.report import format_reconstruction
@@ -25,7 +24,7 @@ def _run(args) -> int:
     warm_up(say)
     rep = run_reconstruct(args.out, refit=args.refit, force=args.force, say=say)
     if args.json:
-        print(json.dumps(json_safe(rep), indent=2, allow_nan=False))
+        print(strict_json(rep))
     else:
         print(format_reconstruction(rep))
         print("\nwrote " + ", ".join(rep["files"]))
