@@ -143,9 +143,8 @@ def _member_row(samples, use, rep, band, conf, prefix) -> dict:
     exc = exceedance_table(resp, band, conf, replicate=rep)
     rows = {(r["response"], r["event"]): r for r in exc.to_dict(orient="records")}
     a = rows[("all", f"all within ±{band:g}%")]
-    ok = np.all(np.isfinite(np.column_stack(list(resp.values()))), axis=1)
     return {"p_all_within": a["p"], "lo": a["lo"], "hi": a["hi"], "interval": a["interval"],
-            "n": int(ok.size), "n_failed": int(ok.size - ok.sum()),
+            "n": int(a["n"] + a["n_failed"]), "n_failed": int(a["n_failed"]),
             "p_exceed": {k: rows[(k, f"|d| > {band:g}%")]["p"] for k in RESPONSES}}
 
 

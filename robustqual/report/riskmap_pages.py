@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from ..studies.responses import RESPONSE_LABELS, RESPONSES
+from .figure_pages import _nan
 from .layout import page
 
 __all__ = ["RISKMAP_FILES", "draw_risk_grid", "draw_risk_band", "risk_map_page",
@@ -116,13 +117,11 @@ def _read(run):
 def _with_nan(s: dict) -> dict:
     """The summary with the probabilities that strict JSON holds as null (a marked design
     or a mass whose every sample failed) back as NaN, for the figures."""
-    def num(v):
-        return float("nan") if v is None else v
     for m in s.get("marked", {}).values():
         for k in ("p_all_within", "p_all_within_lo", "p_all_within_hi"):
-            m[k] = num(m.get(k))
+            m[k] = _nan(m.get(k))
     if "mass" in s:
-        s["mass"]["p_all_within"] = [num(v) for v in s["mass"]["p_all_within"]]
+        s["mass"]["p_all_within"] = [_nan(v) for v in s["mass"]["p_all_within"]]
     return s
 
 

@@ -19,7 +19,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
-from ..models.fill_time import greene_density_ratio
+from ..models.fill_time import greene_density_ratio, greene_fill_time
 from ..sim.engine import simulate
 from ..models.constants import PAPER_CONSTANTS, CalibratedConstants
 from .paper import paper_tables
@@ -122,8 +122,8 @@ class _Av4Case:
         v = t1["velocity_m_s"] if self.v0 is None else self.v0
         atm = earth_environment(self.model_set).atmosphere
         a = float(atm.lookup(np.array([h]), self.variant.rho_scale, self.variant.dT)[1][0])
-        ratio = float(greene_density_ratio(v / a, atm.gamma))
-        fill = PAPER_CONSTANTS.alpha * t1["parachute_nominal_diameter_m"] * ratio / v
+        fill = float(greene_fill_time(v / a, v, t1["parachute_nominal_diameter_m"],
+                                      PAPER_CONSTANTS.alpha, atm.gamma))
         return v / a, v, mach_si, v_si, fill
 
 

@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from .earth_problem import DEFAULT_BOUNDS, EarthTestProblem, mars_target
-from .reconstruct.targets import TABLE4_DESIGN_VARIABLES, TOLERANCES, paper_cells
+from .reconstruct.targets import TOLERANCES, paper_cells
 from .reconstruct.residuals import cell_values
-from .responses import RESPONSES
+from .responses import DESIGN_VARIABLES, RESPONSES
 from .scenarios import get_model_set
 from .paper import paper_tables
 
@@ -71,7 +71,7 @@ def table4_report(model_set, models=("inflation_curve", "apparent_mass"),
             "paper_design_flown": {r: _pair(flown[f"table4/{model}/{r}"], t4[model][r])
                                    for r in RESPONSES},
             "reoptimised": {v: _pair(x[i], t4[model][v])
-                            for i, v in enumerate(TABLE4_DESIGN_VARIABLES)},
+                            for i, v in enumerate(DESIGN_VARIABLES)},
             "reoptimised_feasible": bool(opt.feasible),
             "reoptimised_at_bounds": _at_bounds(x, DEFAULT_BOUNDS)})
     return out
@@ -81,7 +81,7 @@ def _at_bounds(x, bounds: dict) -> list:
     """The design variables of ``x`` on an edge of their ``bounds`` (within 1e-6 of the
     range): the optimum there is the box's, not the problem's."""
     out = []
-    for v, xi in zip(TABLE4_DESIGN_VARIABLES, x):
+    for v, xi in zip(DESIGN_VARIABLES, x):
         lo, hi = bounds[v]
         for edge, name in ((lo, "lower"), (hi, "upper")):
             if abs(xi - edge) <= 1e-6 * (hi - lo):

@@ -51,17 +51,15 @@ def _table3(ms, models) -> tuple[dict, dict]:
 def _table4(ms, models, mars30) -> dict:
     designs = np.array([table4_design(m) for m in models])
     inp = earth_test_inputs(designs[:, 0], designs[:, 1], designs[:, 2],
-                            model=[m for m in models], model_set=ms)
+                            model=list(models), model_set=ms)
     r = simulate(inp, earth_environment(ms), rtol=1e-8)
     out = {}
     for i, m in enumerate(models):
         if m not in mars30 or not r.ok[i]:
             out.update({f"table4/{m}/{k}": np.nan for k in RESPONSES})
             continue
-        class _One:                                     # the i-th Earth result
-            fp_max, t_mach15, fp_avg = r.fp_max[i], r.t_mach15[i], r.fp_avg[i]
-        resp = percent_responses(_One, mars30[m])
-        out.update({f"table4/{m}/{k}": float(v) for k, v in resp.items()})
+        resp = percent_responses(r, mars30[m])          # every sample; the i-th kept
+        out.update({f"table4/{m}/{k}": float(v[i]) for k, v in resp.items()})
     return out
 
 

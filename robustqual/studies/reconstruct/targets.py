@@ -26,15 +26,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..paper import paper_tables
-from ..responses import RESPONSES
+from ..responses import DESIGN_VARIABLES, RESPONSES
 
-__all__ = ["Cell", "paper_cells", "table4_design", "TOLERANCES", "TABLE4_DESIGN_VARIABLES"]
+__all__ = ["Cell", "paper_cells", "table4_design", "TOLERANCES"]
 
 #: Target tolerance of each group of cells: relative (fraction) or percentage points.
 TOLERANCES = {"table2": 0.005, "table3_inflation_curve": 0.02, "table3_apparent_mass": 0.04,
               "table4": 3.0}
 #: The design variables of a Table 4 row, in the order of the optimizer.
-TABLE4_DESIGN_VARIABLES = ("vehicle_mass_kg", "altitude_m", "flight_path_angle_deg")
 
 
 @dataclass(frozen=True)
@@ -145,4 +144,4 @@ def table4_design(model: str) -> np.ndarray:
     """The paper's Table 4 optimum of ``model`` (gamma_Mars = -30 deg): m_v [kg], h0 [m],
     gamma0 [deg]."""
     row = paper_tables()["table4_optimum_gamma_mars_m30"][model]
-    return np.array([row[v] for v in TABLE4_DESIGN_VARIABLES])
+    return np.array([row[v] for v in DESIGN_VARIABLES])
