@@ -7,7 +7,7 @@ Tables and keys (SI units, angles in degrees)::
                     reference
     [design]        vehicle_mass_kg, altitude_m, flight_path_angle_deg, mach
     [robust]        formulation, n_samples, sampling, smoothing_pct, k, p_max_dt_mach15,
-                    n_check, n_global, n_starts, seed, model_objective
+                    n_check, n_global, n_starts, seed, model_objective, ftol
     [uncertainty]   method, n, seed, second_order, sigma_convention, dispersions, inputs,
                     load_model, band_pct, conf, chunk_size, pce_max_degree, halfwidth, rtol,
                     sensitivity, replicates, shapley_n_outer, shapley_n_inner,
@@ -27,8 +27,8 @@ Tables and keys (SI units, angles in degrees)::
     [atmosphere]    nominal, variability, month, density_sigma_pct, temperature_sigma_K,
                     density_temperature_correlation, include_bias, source   (test day)
     [calibration]   peak_load_sigma_pct, fill_time_sigma_s, deploy_q_sigma_pct,
-                    deploy_mach_sigma_pct (each with a *_source), n_nuisance, n_grid, seed,
-                    cx_range, k0_range, alpha_range        (AV-4 calibration posterior)
+                    deploy_mach_sigma_pct (each with a *_source), n_nuisance, n_grid,
+                    n_nodes, seed, cx_range, k0_range, alpha_range   (AV-4 posterior)
     [backtest]      n, seed                               (robustqual backtest)
     [epistemic]     scale_factors, scale_prior            (issue 10: the dispersion scale)
                     load_models, model_sets, weights      (issue 10: the model ensemble)
@@ -184,6 +184,8 @@ SCHEMA = {
                help="seed of the common samples and the global stage"),
         Option("model_objective", str, "first_model", choices=MODEL_OBJECTIVES,
                help="which model(s) of [epistemic] the robust objective judges"),
+        Option("ftol", float, 1e-6, lambda v: 1e-14 <= v <= 1e-2, "in [1e-14, 1e-2]",
+               help="SLSQP's stopping tolerance on the smoothed objective"),
     ],
     "uncertainty": [
         Option("method", str, "saltelli", choices=("saltelli", "montecarlo", "lhs", "sobol"),
@@ -343,6 +345,9 @@ SCHEMA = {
                help="draws of the true AV-4 deploy state and fill time"),
         Option("n_grid", int, 201, lambda v: v >= 21, ">= 21",
                help="grid points of each constant's posterior"),
+        Option("n_nodes", int, 41, lambda v: v >= 5, ">= 5",
+               help="values of each constant flown per draw; the grid is each draw's cubic "
+                    "spline through them (>= n_grid flies every grid point)"),
         Option("seed", int, 1, lambda v: v >= 0, ">= 0", help="seed of the nuisance draws"),
         Option("cx_range", list, [1.0, 2.0], **_POSITIVE_RANGE),
         Option("k0_range", list, [0.5, 2.5], **_POSITIVE_RANGE),

@@ -42,7 +42,7 @@ def ensemble_specs(spec) -> list:
 def _minimize(prob, rb, starts, bounds):
     try:
         return prob.optimize(seed=rb.seed, n_global=rb.n_global, n_starts=rb.n_starts,
-                             starts=starts)
+                             starts=starts, ftol=rb.ftol)
     except ValueError as exc:
         raise ValueError(f"robust optimization over [earth.bounds] {bounds}: {exc}; check "
                          "the bounds and the dispersions") from None

@@ -15,6 +15,7 @@ and a degenerate response gets a note instead.  The JSON holds no NaN or Infinit
 from __future__ import annotations
 
 import math
+import textwrap
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,6 +26,7 @@ import pandas as pd
 from ..studies.responses import DESIGN_VARIABLES, RESPONSES
 from ..uq.degenerate import degenerate_note
 from ..uq.exceedance import exceedance_table
+from ..uq.near_optimal import near_optimal
 from ..uq.sampling import sample_unit
 from ..uq.sensitivity import pce_indices
 from ..uq.shapley import shapley_analyze, shapley_design
@@ -35,7 +37,7 @@ from .robust_envelope import format_robust_models, models_table, optimize_envelo
 from .robust_problem import earth_robust_problem
 from .spec import RunSpec
 
-__all__ = ["RobustSettings", "run_robust", "format_robust"]
+__all__ = ["RobustSettings", "run_robust", "format_robust", "near_optimal_text"]
 
 
 @dataclass(frozen=True)
@@ -56,6 +58,8 @@ class RobustSettings:
     model_objective : ``first_model`` (the run's pair), ``worst_model`` (the smallest
         smoothed objective over the ``[epistemic]`` members) or ``mixture`` (their
         weighted mean)
+    ftol : SLSQP's stopping tolerance on the smoothed objective (a probability: 1e-6 is
+        a thousandth of its standard error on 2,000 samples)
     """
 
     formulation: str
@@ -69,6 +73,7 @@ class RobustSettings:
     n_starts: int
     seed: int
     model_objective: str = "first_model"
+    ftol: float = 1e-6
 
 
 def _evaluate(test, design, X):
@@ -141,7 +146,7 @@ def _optimize(spec: RunSpec, rb: RobustSettings, bounds: dict):
     det = spec.design.variables
     try:
         opt = prob.optimize(seed=rb.seed, n_global=rb.n_global, n_starts=rb.n_starts,
-                            starts=det[None])
+                            starts=det[None], ftol=rb.ftol)
     except ValueError as exc:
         raise ValueError(f"robust optimization over [earth.bounds] {bounds}: {exc}; check "
                          "the bounds and the dispersions") from None
@@ -268,6 +273,7 @@ def _robust(spec, rb, bounds, out):
         "ranking": rankings, "notes": notes, "dispersions": spec.to_dict()["dispersions"],
         "conf": spec.settings.conf, "model_objective": rb.model_objective,
         "epistemic": models_table(spec, rb, designs, singles, prob, comparison),
+        "near_optimal": near_optimal(opt.evaluated, rb.formulation, rb.n_samples, V),
     }
     result["time_s"] = time.perf_counter() - t0
     write_json_atomic(out / "robust_optimum.json", result)
@@ -279,6 +285,25 @@ def _robust(spec, rb, bounds, out):
 def _num(v, fmt) -> str:
     return "n/a" if v is None or (isinstance(v, float) and not math.isfinite(v)) \
         else format(v, fmt)
+
+
+def near_optimal_text(no: dict) -> str:
+    """One sentence: how far the designs as good as the optimum (within noise) reach."""
+    g = no["ranges"]
+    span = ", ".join(f"{label} {lo:{fmt}} to {hi:{fmt}}{unit}" for label, key, fmt, unit in (
+        ("m_v", "vehicle_mass_kg", ",.0f", " kg"), ("h0", "altitude_m", ",.0f", " m"),
+        ("gamma0", "flight_path_angle_deg", ".1f", " deg")) for lo, hi in [g[key]])
+    return (f"{no['n_designs']} of the {no['n_evaluated']} feasible designs the optimizer "
+            f"evaluated are within {no['k_se']:g} standard errors of the best (P >= "
+            f"{no['p_threshold']:.4f}, se {no['standard_error']:.4f}): {span}. Any of "
+            "them is as good within the Monte Carlo noise; the optimum's digits say no more.")
+
+
+def format_near_optimal(no) -> list:
+    """The near-optimal sentence as indented lines (none without a probability)."""
+    if not no:
+        return []
+    return ["  " + x for x in textwrap.wrap("as good: " + near_optimal_text(no), 96)]
 
 
 def format_robust(r: dict) -> str:
@@ -297,6 +322,7 @@ def format_robust(r: dict) -> str:
     ch = r["design_change"]
     lines.append(f"  change         {_num(ch['vehicle_mass_kg'], '+9.1f')} "
                  f"{_num(ch['altitude_m'], '+8.0f')} {_num(ch['flight_path_angle_deg'], '+7.2f')}")
+    lines += format_near_optimal(r.get("near_optimal"))
     lines += ["", f"Out-of-sample check ({r['n_check']} fresh samples, "
               f"{100 * r.get('conf', 0.95):g} % Wilson intervals)"]
     by = {}

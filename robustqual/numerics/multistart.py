@@ -66,6 +66,10 @@ class OptimizeResult:
         Every local run, best first.
     n_calls, n_points : int
         Batched calls and points evaluated.
+    evaluated : tuple of ndarray
+        ``(X, f, feasible)``: every point evaluated (global stage, iterates, line-search
+        and finite-difference points; (n_points, d), caller's units), its objective and
+        whether it met the constraints within the tolerances.
     status : str
         One of :data:`STATUSES`: ``converged`` (feasible, finite), ``infeasible`` (finite,
         constraints violated), ``failed`` (the best end is not a finite design with a
@@ -83,6 +87,7 @@ class OptimizeResult:
     n_calls: int = 0
     n_points: int = 0
     status: str = "converged"
+    evaluated: tuple = ()
 
 
 def _violation(eq, ineq):
@@ -95,21 +100,33 @@ def _violation(eq, ineq):
 
 
 class _Scaled:
-    """The caller's batched function on the unit cube, counting calls and points."""
+    """The caller's batched function on the unit cube, counting calls and points and
+    keeping every point's objective and constraint violation."""
 
     def __init__(self, fun, lo, hi):
         self.fun, self.lo, self.hi = fun, lo, hi
         self.n_calls = 0
         self.n_points = 0
+        self.seen = []                  # (X, f, eq violation, ineq violation) of each call
 
     def __call__(self, U):
         self.n_calls += 1
         self.n_points += U.shape[0]
-        f, eq, ineq = self.fun(self.lo + np.clip(U, 0.0, 1.0) * (self.hi - self.lo))
+        X = self.lo + np.clip(U, 0.0, 1.0) * (self.hi - self.lo)
+        f, eq, ineq = self.fun(X)
         f = np.asarray(f, float)
         eq = np.asarray(eq, float).reshape(U.shape[0], -1)
         ineq = np.asarray(ineq, float).reshape(U.shape[0], -1)
+        none = np.zeros((U.shape[0], 0))
+        self.seen.append((X, f, _violation(eq, none), _violation(none, ineq)))
         return f, eq, ineq
+
+    def evaluated(self, eq_tol, ineq_tol):
+        """``(X, f, feasible)`` of every point evaluated so far."""
+        if not self.seen:
+            return np.zeros((0, self.lo.size)), np.zeros(0), np.zeros(0, bool)
+        X, f, v_eq, v_in = (np.concatenate(a) for a in zip(*self.seen))
+        return X, f, np.isfinite(f) & (v_eq <= eq_tol) & (v_in <= ineq_tol)
 
 
 def _global_stage(evaluate, d, n_global, n_starts, seed, penalty, min_distance):
@@ -182,7 +199,7 @@ class _ForwardDifferences:
         return self.jacobians_at[key]
 
 
-def _local_runs(at, first, n_eq, n_in, lo, hi, maxiter):
+def _local_runs(at, first, n_eq, n_in, lo, hi, maxiter, ftol):
     """SLSQP from every start; returns the :class:`LocalRun` list (unsorted)."""
     d = lo.size
     cons = []
@@ -196,7 +213,7 @@ def _local_runs(at, first, n_eq, n_in, lo, hi, maxiter):
     for u_start in first:
         sol = minimize(lambda u: at.values(u)[0], u_start, jac=lambda u: at.jacobians(u)[0],
                        method="SLSQP", bounds=[(0.0, 1.0)] * d, constraints=cons,
-                       options={"maxiter": maxiter, "ftol": 1e-10})
+                       options={"maxiter": maxiter, "ftol": ftol})
         u = np.clip(sol.x, 0.0, 1.0)
         if np.all(np.isfinite(u)):
             f, eq, ineq = at.true_values(u)     # the run keeps a failure as a failure
@@ -239,13 +256,15 @@ def _best(runs, eq_tol, ineq_tol, calls):
                "inputs")
     return OptimizeResult(best.x, best.objective, best.eq, best.ineq, ok,
                           0.0 if ok else best.violation if _finite(best) else np.inf, msg,
-                          runs, calls.n_calls, calls.n_points, status)
+                          runs, calls.n_calls, calls.n_points, status,
+                          calls.evaluated(eq_tol, ineq_tol))
 
 
 def multistart_minimize(fun, bounds, *, n_global: int = 256, n_starts: int = 4,
                         seed: int = 0, eq_tol: float = 1e-4, ineq_tol: float = 1e-6,
                         fd_step: float = 1e-5, maxiter: int = 100, penalty: float = 100.0,
-                        min_distance: float = 0.1, starts=None) -> OptimizeResult:
+                        min_distance: float = 0.1, starts=None,
+                        ftol: float = 1e-10) -> OptimizeResult:
     """Minimize ``f(x)`` subject to ``eq(x) = 0`` and ``ineq(x) >= 0`` within bounds.
 
     Parameters
@@ -274,6 +293,10 @@ def multistart_minimize(fun, bounds, *, n_global: int = 256, n_starts: int = 4,
     starts : array_like, shape (m, d), optional
         Extra local starts in the caller's units (e.g. a known good design), run in
         addition to the ``n_starts`` from the global stage.
+    ftol : float
+        SLSQP's stopping tolerance on the objective (its change between iterates).  The
+        default suits a deterministic objective; a Monte Carlo estimate needs no more
+        than a fraction of its standard error.
 
     Returns
     -------
@@ -295,5 +318,5 @@ def multistart_minimize(fun, bounds, *, n_global: int = 256, n_starts: int = 4,
         first += [np.clip((np.asarray(x, float) - lo) / (hi - lo), 0.0, 1.0)
                   for x in np.atleast_2d(starts)]
     runs = _local_runs(_ForwardDifferences(evaluate, fd_step), first, n_eq, n_in, lo, hi,
-                       maxiter)
+                       maxiter, ftol)
     return _best(runs, eq_tol, ineq_tol, evaluate)

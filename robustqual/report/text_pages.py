@@ -7,6 +7,7 @@ import json
 import math
 import textwrap
 
+from ..flighttest.robust_stage import near_optimal_text
 from ..flighttest.summary import interval_label
 from ..studies.responses import RESPONSE_LABELS
 from .envelope_text import draw_model_table, envelope_lines
@@ -33,7 +34,10 @@ def _robust_lines(robust) -> list:
             f"{rd['flight_path_angle_deg']:.2f} deg: P(all within) = "
             f"{_f(rp['robust']['p'])} [{_f(rp['robust']['wilson_lo'])}, "
             f"{_f(rp['robust']['wilson_hi'])}] on fresh samples, against "
-            f"{_f(rp['deterministic']['p'])} at the deterministic optimum."]
+            f"{_f(rp['deterministic']['p'])} at the deterministic optimum.",
+            *(textwrap.wrap("As good within noise: "
+                            + near_optimal_text(robust["near_optimal"]), 120)
+              if robust.get("near_optimal") else [])]
 
 
 def _answer(run, s) -> str:

@@ -6,6 +6,15 @@ callers) or :func:`entry` (the few functions Python calls, cached on disk with
 
 * ``error_model="numpy"``: a division by zero gives inf or NaN as in NumPy (then a status),
   never a ``ZeroDivisionError`` from inside the engine.
+* ``fastmath={"contract"}``: LLVM may fuse a multiply and an add into one fused
+  multiply-add (one rounding instead of two).  This is the only fast-math flag: NaN and inf
+  keep their meaning (the engine's statuses rely on them), and no reassociation changes the
+  order of the arithmetic.  Measured with ``NUMBA_NUM_THREADS=1``, min of 8 runs of the
+  bench's 10,000 trajectories, four alternating pairs of processes: 0.195-0.201 s against
+  0.204-0.213 s without it (about 5 % faster); ``arcp`` and ``nsz`` on top gained nothing.
+  The compiled right-hand side then differs from the models' NumPy functions in the last
+  bits; the ``solve_ivp`` reference calls the same compiled functions, so the two paths
+  still agree bit for bit on it.
 * Cache freshness.  numba keys a cached function on its own source file only, so a cached
   engine would survive an edit of the load models it has inlined.  The entry points' cache
   stamp is therefore a hash of every source file that holds a compiled piece (recorded by
@@ -30,7 +39,7 @@ __all__ = ["jit", "jitable", "overload_with", "entry", "source_stamp", "SOURCES"
 if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "forksafe"
 
-_OPTIONS = dict(error_model="numpy", fastmath=False)
+_OPTIONS = dict(error_model="numpy", fastmath={"contract"})
 #: Source files of every compiled piece (their hash is the entry points' cache stamp);
 #: this file too, for the options above.
 SOURCES: set[str] = {__file__}

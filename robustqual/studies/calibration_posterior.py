@@ -17,8 +17,13 @@ posterior given what AV-4 measured and how well:
 * prior: uniform on a stated range of the constant (wide against the posterior: the
   range is checked to hold it);
 * likelihood: ``F_obs ~ N(F_model(c, draw), sigma_F)``, marginalised over the draws
-  (their mean), on a grid of the constant: every (grid point x draw) trajectory is in ONE
-  batched simulation per load model, with the draw's fill time;
+  (their mean), on a grid of the constant.  The model is flown at ``n_nodes`` equally
+  spaced values of the constant for every draw, all in ONE batched simulation per load
+  model, with the draw's fill time, and ``F_model(c, draw)`` on the finer posterior grid
+  is each draw's cubic spline through its nodes (:func:`peak_loads`): the peak load is
+  a smooth function of the constant (the spline's error is a few 1e-5 relative on the
+  default 41 nodes, against the 2 % load sigma; a test bounds it against flying every
+  grid point), so the posterior costs a fifth of the trajectories of a full grid;
 * alpha: ``t_obs ~ N(alpha D0 ratio(M_SI) / V_SI, sigma_t)`` (Greene, Eq. 7, at the
   draw's line-stretch state, which the same batch gives), marginalised over the draws;
   closed form on the grid, no further simulation.
@@ -39,6 +44,7 @@ from functools import lru_cache
 
 import numpy as np
 from scipy import stats
+from scipy.interpolate import CubicSpline
 from scipy.special import logsumexp
 
 from ..models.fill_time import greene_density_ratio
@@ -50,7 +56,8 @@ from .scenarios import DEFAULT_MODEL_SET, av4_inputs, earth_environment, get_mod
 
 __all__ = ["CalibrationSettings", "Nuisance", "Posterior", "CalibrationPosterior",
            "LOAD_CONSTANTS", "nuisance_draws", "av4_day", "grid_posterior",
-           "load_constant_posterior", "alpha_posterior", "av4_posterior", "av4_observed"]
+           "load_constant_posterior", "peak_loads", "alpha_posterior", "av4_posterior",
+           "av4_observed"]
 
 #: The constant each load model is calibrated by.
 LOAD_CONSTANTS = {"inflation_curve": "cx", "apparent_mass": "k0"}
@@ -74,6 +81,8 @@ class CalibrationSettings:
     deploy_mach_sigma_pct, deploy_mach_source : of the reconstructed Mach number [%]
     n_nuisance : draws of the nuisance state
     n_grid : grid points of each constant
+    n_nodes : values of each constant flown per draw (the grid interpolates them; at least
+        ``n_grid`` flies every grid point)
     seed : seed of the nuisance draws
     cx_range, k0_range, alpha_range : uniform prior ranges ``(lower, upper)`` [-]
     """
@@ -92,6 +101,7 @@ class CalibrationSettings:
     cx_range: tuple
     k0_range: tuple
     alpha_range: tuple
+    n_nodes: int = 41
 
     def prior_range(self, constant: str) -> tuple:
         """The prior range of ``cx``, ``k0`` or ``alpha``."""
@@ -249,13 +259,14 @@ def grid_posterior(name: str, grid, predictions, observed: float, sigma: float,
     return Posterior(name, grid, dens, cdf, (float(lo), float(hi)), source)
 
 
-def _calibration_batch(model: str, grid, nuisance: Nuisance, model_set: str, rtol: float):
-    """Peak load (G, n) and line-stretch Mach and speed (n,) of AV-4 for every grid value of
-    the model's constant and every nuisance draw, in one batched simulation."""
+def _flown_peak_loads(model: str, values, nuisance: Nuisance, model_set: str,
+                      rtol: float):
+    """Peak load (V, n) of AV-4 for every value of the model's constant and every nuisance
+    draw, and the line-stretch Mach and speed (n,), in one batched simulation."""
     key = LOAD_CONSTANTS[model]
-    G, n = len(grid), len(nuisance.q)
+    G, n = len(values), len(nuisance.q)
     rho_scale, dT = av4_day(nuisance.q, nuisance.mach, model_set)
-    consts = PAPER_CONSTANTS.replaced(**{key: np.repeat(np.asarray(grid, float), n)},
+    consts = PAPER_CONSTANTS.replaced(**{key: np.repeat(np.asarray(values, float), n)},
                                       source=f"AV-4 {key} posterior grid")
     inp = av4_inputs(load_model_code(model), consts, t_fill=np.tile(nuisance.fill_time, G),
                      rho_scale=np.tile(rho_scale, G), dT=np.tile(dT, G), model_set=model_set)
@@ -264,6 +275,34 @@ def _calibration_batch(model: str, grid, nuisance: Nuisance, model_set: str, rto
                  rtol=rtol)
     fp = np.where(r.ok, r.fp_max, np.nan).reshape(G, n)
     return fp, r.mach_si[:n], r.v_si[:n]
+
+
+def _take(nuisance: Nuisance, idx) -> Nuisance:
+    return Nuisance(nuisance.q[idx], nuisance.mach[idx], nuisance.fill_time[idx],
+                    nuisance.weight[idx])
+
+
+def peak_loads(model: str, grid, nuisance: Nuisance, model_set: str, rtol: float,
+               n_nodes: int):
+    """Peak load (G, n) of AV-4 on the posterior ``grid`` for every nuisance draw, and the
+    line-stretch Mach and speed (n,).
+
+    With ``n_nodes < G`` the constant is flown at ``n_nodes`` equally spaced values over
+    the grid's span (its ends included), and each draw's peak load on the grid is the
+    not-a-knot cubic spline through them; a draw with a failed node (NaN) is flown at
+    every grid point instead, so that a failure stays where it is.  With ``n_nodes >= G``
+    every grid point is flown.
+    """
+    grid = np.asarray(grid, float)
+    if n_nodes >= grid.size:
+        return _flown_peak_loads(model, grid, nuisance, model_set, rtol)
+    nodes = np.linspace(grid[0], grid[-1], n_nodes)
+    at_nodes, mach_si, v_si = _flown_peak_loads(model, nodes, nuisance, model_set, rtol)
+    fp = CubicSpline(nodes, np.nan_to_num(at_nodes), axis=0)(grid)
+    bad = ~np.all(np.isfinite(at_nodes), axis=0)
+    if np.any(bad):
+        fp[:, bad] = _flown_peak_loads(model, grid, _take(nuisance, bad), model_set, rtol)[0]
+    return fp, mach_si, v_si
 
 
 def load_constant_posterior(model: str, settings: CalibrationSettings,
@@ -294,7 +333,8 @@ def load_constant_posterior(model: str, settings: CalibrationSettings,
     nuisance = nuisance_draws(settings) if nuisance is None else nuisance
     prior = settings.prior_range(key)
     grid = np.linspace(*prior, settings.n_grid) if grid is None else np.asarray(grid)
-    fp, mach_si, v_si = _calibration_batch(model, grid, nuisance, model_set, rtol)
+    fp, mach_si, v_si = peak_loads(model, grid, nuisance, model_set, rtol,
+                                   settings.n_nodes)
     obs = av4_observed()["peak_load_N"]
     src = (f"AV-4 peak load {obs:,.0f} N ± {settings.peak_load_sigma_pct:g} % "
            f"({model}, {model_set}), {len(nuisance.q)} nuisance draws")

@@ -74,3 +74,9 @@ n_starts = 1
     out = capsys.readouterr().out
     assert "Out-of-sample check" in out and "Ranking of the inputs" in out
     assert r["status"] == "converged" and "(pce_total)" in out
+    # the designs as good within noise hold the optimum itself, and are printed
+    no = r["near_optimal"]
+    assert no["n_designs"] >= 1 and no["p_best"] >= -r["objective_smoothed"] - 1e-12
+    for k, (lo, hi) in no["ranges"].items():
+        assert lo <= r["robust_design"][k] <= hi
+    assert "as good: " in out and "standard errors of the best" in " ".join(out.split())

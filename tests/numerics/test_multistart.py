@@ -116,3 +116,34 @@ def test_bounds_must_be_finite_and_ordered(bounds, msg):
     with pytest.raises(ValueError, match=msg):
         multistart_minimize(lambda X: (X[:, 0], np.zeros((len(X), 0)),
                                        np.zeros((len(X), 0))), bounds)
+
+
+def test_every_evaluated_point_is_kept_with_its_feasibility():
+    # minimize x^2 subject to x >= 0.5 on [-1, 1]: every point of every call is returned,
+    # in the caller's units, feasible exactly where x >= 0.5 - 1e-6 (ineq_tol)
+    seen = []
+
+    def fun(X):
+        seen.append(X.copy())
+        return X[:, 0] ** 2, np.zeros((len(X), 0)), (X[:, 0] - 0.5)[:, None]
+
+    r = multistart_minimize(fun, [(-1.0, 1.0)], n_global=16, n_starts=2, seed=4)
+    X, f, ok = r.evaluated
+    np.testing.assert_array_equal(X, np.concatenate(seen))
+    np.testing.assert_array_equal(f, X[:, 0] ** 2)
+    np.testing.assert_array_equal(ok, X[:, 0] >= 0.5 - 1e-6)
+    assert len(f) == r.n_points and ok.any() and not ok.all()
+
+
+def test_a_looser_ftol_stops_sooner():
+    # Rosenbrock's valley: SLSQP stops on the change of f, so 1e-4 takes fewer iterations
+    # than 1e-12 and ends farther from the optimum (1, 1)
+    def fun(X):
+        x, y = X[:, 0], X[:, 1]
+        return (1 - x) ** 2 + 100 * (y - x**2) ** 2, np.zeros((len(X), 0)), np.zeros((len(X), 0))
+
+    r = {t: multistart_minimize(fun, [(-2.0, 2.0), (-1.0, 3.0)], n_global=8, n_starts=1,
+                                seed=5, ftol=t, maxiter=500) for t in (1e-4, 1e-12)}
+    assert r[1e-4].runs[0].nit < r[1e-12].runs[0].nit
+    err = {t: np.linalg.norm(r[t].x - 1.0) for t in r}
+    assert err[1e-12] < 1e-3 < err[1e-4] or err[1e-12] < err[1e-4]

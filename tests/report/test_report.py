@@ -14,6 +14,7 @@ from robustqual.jobs.av4_backtest import backtest_model
 from robustqual.report import PAGES, read_run_folder
 from robustqual.report.backtest_page import backtest_page
 from robustqual.report.figure_pages import robust_page
+from robustqual.report.text_pages import title_page
 
 from ..campaign_text import two_inputs
 
@@ -148,3 +149,32 @@ def test_robust_page_with_a_zero_probability(run_dir):
               "n_check": 100, "formulation": "max_p_all", "n_common_samples": 50}
     fig = robust_page(type(run)(**{**run.__dict__, "robust": robust}))
     plt.close(fig)
+
+
+def test_title_page_says_how_far_the_designs_as_good_as_the_optimum_reach(run_dir):
+    run = read_run_folder(run_dir)
+    rows = [{"design": d, "response": "all", "event": "all within ±10%", "p": p,
+             "wilson_lo": p - 0.01, "wilson_hi": p + 0.01}
+            for d, p in (("robust", 0.99), ("deterministic", 0.8))]
+    design = {"vehicle_mass_kg": 2700.0, "altitude_m": 39_000.0, "flight_path_angle_deg": -21.0}
+    near = {"p_best": 0.995, "standard_error": 0.0016, "k_se": 2.0, "p_threshold": 0.9918,
+            "n_designs": 12, "n_evaluated": 80,
+            "ranges": {"vehicle_mass_kg": [2650.0, 2760.0], "altitude_m": [38900.0, 39400.0],
+                       "flight_path_angle_deg": [-44.5, -20.0]}}
+    robust = {"robust_design": design, "deterministic_design": design, "out_of_sample": rows,
+              "formulation": "max_p_all", "status": "converged", "near_optimal": near}
+    fig = title_page(type(run)(**{**run.__dict__, "robust": robust}))
+    try:
+        text = " ".join(" ".join(t.get_text() for t in fig.texts).split())
+        assert ("As good within noise: 12 of the 80 feasible designs the optimizer evaluated "
+                "are within 2 standard errors of the best (P >= 0.9918, se 0.0016): m_v "
+                "2,650 to 2,760 kg, h0 38,900 to 39,400 m, gamma0 -44.5 to -20.0 deg") in text
+    finally:
+        plt.close(fig)
+    # without the entry (an older run folder) the page has no such line
+    del robust["near_optimal"]
+    fig = title_page(type(run)(**{**run.__dict__, "robust": robust}))
+    try:
+        assert "As good within noise" not in " ".join(t.get_text() for t in fig.texts)
+    finally:
+        plt.close(fig)

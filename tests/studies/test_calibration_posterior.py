@@ -8,8 +8,10 @@ from scipy import stats
 
 from robustqual.campaign import load_campaign
 from robustqual.studies.calibration import av4_atmosphere_variants, calibrate_av4
+from robustqual.studies import calibration_posterior as cp
 from robustqual.studies.calibration_posterior import (Nuisance, av4_day, av4_posterior,
-                                                      grid_posterior, load_constant_posterior)
+                                                      grid_posterior, load_constant_posterior,
+                                                      nuisance_draws, peak_loads)
 
 
 @pytest.fixture(scope="module")
@@ -48,8 +50,8 @@ def test_av4_posterior_agrees_with_a_brute_force_grid(settings):
     x, w = np.polynomial.hermite.hermgauss(24)
     q = 522.0 * (1 + settings.deploy_q_sigma_pct / 100 * np.sqrt(2.0) * x)
     nodes = Nuisance(q, np.full(24, 2.126), np.full(24, 0.56), w / np.sqrt(np.pi))
-    brute, _ = load_constant_posterior("inflation_curve", s, nuisance=nodes,
-                                       grid=np.linspace(1.2, 1.65, 241))
+    brute, _ = load_constant_posterior("inflation_curve", replace(s, n_nodes=241),
+                                       nuisance=nodes, grid=np.linspace(1.2, 1.65, 241))
     assert fast.mean == pytest.approx(brute.mean, rel=1e-3)
     assert fast.sd == pytest.approx(brute.sd, rel=0.03)
     for p in (0.025, 0.5, 0.975):
@@ -57,6 +59,49 @@ def test_av4_posterior_agrees_with_a_brute_force_grid(settings):
     # and with q exact too, the posterior is the peak-load likelihood alone: its sd is the
     # 2 % load sigma over dlnF/dlnC_x (about 1 for the inflation curve)
     assert 0.015 < brute.sd / brute.mean < 0.04
+
+
+@pytest.mark.parametrize("model, n_draws", [("inflation_curve", 256), ("apparent_mass", 64)])
+def test_spline_through_the_nodes_matches_flying_every_grid_point(settings, model, n_draws):
+    # the default 41 nodes against all 201 grid points flown (the default 256 draws for
+    # the inflation curve: a few of them have a slope kink in their peak load, far in the
+    # posterior's tail): the peak loads within 1e-4 relative, the posterior's quantiles
+    # and sd to rounding
+    s = replace(settings, n_nuisance=n_draws)
+    key = cp.LOAD_CONSTANTS[model]
+    grid = np.linspace(*s.prior_range(key), s.n_grid)
+    nuis = nuisance_draws(s)
+    flown, m1, v1 = peak_loads(model, grid, nuis, "reconstructed", 1e-8, n_nodes=grid.size)
+    splined, m2, v2 = peak_loads(model, grid, nuis, "reconstructed", 1e-8, n_nodes=41)
+    assert 0 < np.max(np.abs(splined / flown - 1.0)) < 1e-4
+    assert np.array_equal(m1, m2) and np.array_equal(v1, v2)   # line stretch: no constant
+    post = {n: grid_posterior(key, grid, fp, cp.av4_observed()["peak_load_N"],
+                              s.peak_load_sigma_pct / 100 * cp.av4_observed()["peak_load_N"])
+            for n, fp in ((41, splined), (201, flown))}
+    for p in (0.025, 0.5, 0.975):
+        assert post[41].quantile(p) == pytest.approx(post[201].quantile(p), rel=1e-10)
+    assert post[41].sd == pytest.approx(post[201].sd, rel=1e-8)
+
+
+def test_a_draw_with_a_failed_node_is_flown_on_the_whole_grid(settings, monkeypatch):
+    s = replace(settings, n_nuisance=8)
+    grid = np.linspace(1.0, 2.0, 41)
+    nuis = nuisance_draws(s)
+    real = cp._flown_peak_loads
+
+    def failing(model, values, nuisance, model_set, rtol):
+        fp, m, v = real(model, values, nuisance, model_set, rtol)
+        if len(values) == 9 and len(nuisance.q) == 8:       # the node run: draw 3 fails
+            fp[4, 3] = np.nan
+        return fp, m, v
+
+    monkeypatch.setattr(cp, "_flown_peak_loads", failing)
+    fp, _, _ = peak_loads("inflation_curve", grid, nuis, "reconstructed", 1e-8, n_nodes=9)
+    flown = real("inflation_curve", grid, nuis, "reconstructed", 1e-8)[0]
+    assert np.array_equal(fp[:, 3], flown[:, 3])              # flown, not interpolated
+    others = np.delete(np.arange(8), 3)
+    assert not np.array_equal(fp[:, others], flown[:, others])  # the others: splines
+    assert np.max(np.abs(fp[:, others] / flown[:, others] - 1)) < 1e-3
 
 
 @pytest.mark.parametrize("model_set", ["paper_fit", "reconstructed"])
