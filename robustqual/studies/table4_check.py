@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .earth_problem import DEFAULT_BOUNDS, EarthTestProblem, mars_target
-from .reconstruct.targets import TOLERANCES, paper_cells
+from .reconstruct.targets import TOLERANCES, judge_group, paper_cells
 from .reconstruct.residuals import cell_values
 from .responses import DESIGN_VARIABLES, RESPONSES
 from .scenarios import get_model_set
@@ -89,14 +89,6 @@ def _at_bounds(x, bounds: dict) -> list:
     return out
 
 
-def _group(pairs, tol, unit):
-    errs = [(k, e) for k, e in pairs if e is not None and np.isfinite(e)]
-    worst = max(errs, key=lambda kv: abs(kv[1])) if errs else (None, None)
-    miss = None if worst[1] is None else max(0.0, abs(worst[1]) - tol)
-    return {"tolerance": tol, "unit": unit, "met": miss == 0.0, "worst": worst[0],
-            "worst_error": worst[1], "missed_by": miss}
-
-
 def validation_targets(rep: dict) -> dict:
     """The issue's targets on a validation report (with its ``table4``), met or missed."""
     a = rep["av4"]
@@ -104,22 +96,22 @@ def validation_targets(rep: dict) -> dict:
           ("inflation_curve_peak_load_N", a["inflation_curve"]["peak_load_N"]["difference_pct"]),
           ("apparent_mass_peak_load_N", a["apparent_mass"]["peak_load_N"]["difference_pct"])]
     pct = {k: 100.0 * v for k, v in TOLERANCES.items() if k != "table4"}   # fractions -> %
-    out = {"table2": _group(t2, pct["table2"], "%")}
+    out = {"table2": judge_group(t2, pct["table2"], "%")}
     for model in ("inflation_curve", "apparent_mass"):
         tol = pct[f"table3_{model}"]
         rows = [m for m in rep["mars"] if m["model"] == model]
         pairs = [(f"{q} gamma {m['flight_path_angle_deg']:g}", m[q]["difference_pct"])
                  for m in rows for q in ("peak_load_N", "t_mach15_s")]
-        out[f"table3_{model}"] = _group(pairs, tol, "%")
+        out[f"table3_{model}"] = judge_group(pairs, tol, "%")
     if "table4" in rep:
         pairs = [(f"{e['load_model']} {r}", v["model"] - v["paper"])
                  for e in rep["table4"] for r, v in e["paper_design_flown"].items()]
-        out["table4_paper_design_flown"] = _group(pairs, TOLERANCES["table4"],
+        out["table4_paper_design_flown"] = judge_group(pairs, TOLERANCES["table4"],
                                                   "percentage points")
         ic = [e for e in rep["table4"] if e["load_model"] == "inflation_curve"]
         if ic:
             g = ic[0]["reoptimised"]["flight_path_angle_deg"]
-            out["table4_reoptimised_inflation_curve_gamma"] = _group(
+            out["table4_reoptimised_inflation_curve_gamma"] = judge_group(
                 [("flight_path_angle_deg", g["model"] - g["paper"])], GAMMA_TARGET_DEG, "deg")
     for name, t in out.items():
         if not t["met"]:
@@ -130,9 +122,13 @@ def validation_targets(rep: dict) -> dict:
 def _why(name: str, t: dict, model_set: str) -> str:
     """Why a target is missed: its worst cell, then what the reconstruction found (for the
     reconstructed sets, which it explains)."""
-    head = "no finite cell" if t["worst"] is None else (
-        f"the worst cell is {t['worst']} ({t['worst_error']:+.3g} {t['unit']} against "
-        f"+-{t['tolerance']:g})")
+    if t["worst"] is None:
+        head = "no cell"
+    elif t["worst_error"] is None:
+        head = f"the cell {t['worst']} failed (its trajectory gave no finite value)"
+    else:
+        head = (f"the worst cell is {t['worst']} ({t['worst_error']:+.3g} {t['unit']} "
+                f"against +-{t['tolerance']:g})")
     if model_set.startswith("reconstructed"):
         return f"{head}; from the reconstruction (robustqual reconstruct): {WHY_MISSED[name]}"
     return (f"{head}; {model_set!r} is not the reconstruction, so the reconstruction's "

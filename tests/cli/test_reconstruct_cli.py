@@ -99,3 +99,28 @@ def test_an_optimum_on_the_box_edge_is_named():
     assert _at_bounds([4500.0, 39000.0, -20.0], DEFAULT_BOUNDS) == \
         ["vehicle_mass_kg (upper bound 4500)"]
     assert _at_bounds([2500.0, 39000.0, -20.0], DEFAULT_BOUNDS) == []
+
+
+def test_a_failed_cell_misses_its_target_in_validate_and_in_reconstruct():
+    """One rule for both reports (targets.judge_group): a cell whose trajectory failed is
+    worse than any finite error, so a group with one is never met."""
+    from robustqual.studies.reconstruct.report import targets_block
+    from robustqual.studies.reconstruct.targets import judge_group, paper_cells
+    from robustqual.studies.table4_check import _why
+
+    t = judge_group([("a", 0.1), ("b", float("nan")), ("c", -0.2)], 0.5, "%")
+    assert t == {"tolerance": 0.5, "unit": "%", "met": False, "worst": "b",
+                 "worst_error": None, "missed_by": None}
+    assert _why("table2", t, "paper_fit").startswith(
+        "the cell b failed (its trajectory gave no finite value)")
+    ok = judge_group([("a", 0.1), ("c", -0.7)], 0.5, "%")
+    assert ok["met"] is False and ok["worst"] == "c" and ok["missed_by"] == pytest.approx(0.2)
+    assert judge_group([("a", 0.1), ("c", -0.4)], 0.5, "%")["met"] is True
+    # the reconstruction's block, with its own key names, on Table 2's cells
+    cells = [c for c in paper_cells() if c.table == "table2"]
+    rows = [{"key": c.key, "error": 0.1} for c in cells]
+    assert targets_block(rows, cells)["table2"]["met"] is True
+    rows[1]["error"] = None
+    blk = targets_block(rows, cells)["table2"]
+    assert blk["met"] is False and blk["worst_cell"] == cells[1].key and \
+        blk["worst_error"] is None

@@ -7,7 +7,7 @@ import numpy as np
 from ..scenarios import get_model_set
 from .fit import Fit
 from .residuals import cell_values, residual_vector
-from .targets import TOLERANCES, Cell
+from .targets import TOLERANCES, Cell, judge_group
 
 __all__ = ["cell_rows", "targets_block", "fit_summary", "set_entry", "compare_sets",
            "format_reconstruction"]
@@ -41,19 +41,17 @@ def cell_rows(cells: list[Cell], values: dict) -> list[dict]:
 
 
 def targets_block(rows: list[dict], cells: list[Cell]) -> dict:
-    """Met or missed per target group, with the worst cell and by how much it misses."""
+    """Met or missed per target group, with the worst cell and by how much it misses
+    (:func:`~.targets.judge_group`: a failed cell misses its group)."""
     out = {}
     by_key = {r["key"]: r for r in rows}
     for name, sel, tol, unit in _GROUPS:
-        group = [by_key[c.key] for c in cells if sel(c)]
-        if not group:
-            continue
-        worst = max(group, key=lambda r: np.inf if r["error"] is None else abs(r["error"]))
-        err = worst["error"]
-        miss = None if err is None else max(0.0, abs(err) - tol)
-        out[name] = {"tolerance": tol, "unit": unit, "met": miss == 0.0,
-                     "worst_cell": worst["key"], "worst_error": err,
-                     "missed_by": miss}
+        group = [(c.key, by_key[c.key]["error"]) for c in cells if sel(c)]
+        if group:
+            t = judge_group(group, tol, unit)
+            out[name] = {"tolerance": tol, "unit": unit, "met": t["met"],
+                         "worst_cell": t["worst"], "worst_error": t["worst_error"],
+                         "missed_by": t["missed_by"]}
     return out
 
 

@@ -28,7 +28,7 @@ import numpy as np
 from ..paper import paper_tables
 from ..responses import DESIGN_VARIABLES, RESPONSES
 
-__all__ = ["Cell", "paper_cells", "table4_design", "TOLERANCES"]
+__all__ = ["Cell", "paper_cells", "table4_design", "TOLERANCES", "judge_group"]
 
 #: Target tolerance of each group of cells: relative (fraction) or percentage points.
 TOLERANCES = {"table2": 0.005, "table3_inflation_curve": 0.02, "table3_apparent_mass": 0.04,
@@ -145,3 +145,26 @@ def table4_design(model: str) -> np.ndarray:
     gamma0 [deg]."""
     row = paper_tables()["table4_optimum_gamma_mars_m30"][model]
     return np.array([row[v] for v in DESIGN_VARIABLES])
+
+
+def judge_group(pairs, tol: float, unit: str) -> dict:
+    """Met or missed for one target group of ``(cell, error)`` pairs.
+
+    The worst cell is the one with the largest ``|error|``; a failed cell (error None or
+    not finite: its trajectory failed) is worse than any, so that a group with a failed
+    cell is never met: its ``worst_error`` and ``missed_by`` are then None.
+
+    Returns
+    -------
+    dict
+        ``tolerance``, ``unit``, ``met``, ``worst`` (the cell), ``worst_error`` and
+        ``missed_by`` (how far beyond the tolerance; 0 when met).
+    """
+    pairs = [(k, None if e is None or not np.isfinite(e) else float(e)) for k, e in pairs]
+    if not pairs:
+        return {"tolerance": tol, "unit": unit, "met": False, "worst": None,
+                "worst_error": None, "missed_by": None}
+    worst, err = max(pairs, key=lambda kv: np.inf if kv[1] is None else abs(kv[1]))
+    miss = None if err is None else max(0.0, abs(err) - tol)
+    return {"tolerance": tol, "unit": unit, "met": miss == 0.0, "worst": worst,
+            "worst_error": err, "missed_by": miss}
