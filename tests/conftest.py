@@ -1,4 +1,4 @@
-"""Shared fixtures, and the engine made ready before the first test."""
+"""Shared fixtures, and the engine made ready before the first test that needs it."""
 import fcntl
 import os
 import shutil
@@ -55,12 +55,17 @@ def pytest_configure(config):
     Two subprocesses (the engine's kernel, the reference's right-hand side) load it from
     numba's cache or, from an empty cache (a fresh clone), compile it and fill the cache
     (the ~20-30 s first-run compile), while pytest-xdist starts its workers and they
-    collect; the first test of each worker waits for them (:func:`_engine_ready`), so the
-    workers never compile it twice at once.  ``tests/sim/test_first_run.py`` checks the
+    collect; the first test of each worker that may run the engine waits for them
+    (:func:`_engine_ready`), so the workers never compile it twice at once, and the
+    engine-free tests (:data:`ENGINE_FREE`) run meanwhile.  ``tests/sim/test_first_run.py`` checks the
     cold path itself, in a subprocess with a cache of its own.
     """
     if hasattr(config, "workerinput"):           # an xdist worker: the controller did it
         return
+    # one BLAS thread per worker: two workers on two cores, each with a BLAS thread pool
+    # of two, oversubscribe the cores (the workers inherit this before importing NumPy)
+    for var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     folder = Path(tempfile.mkdtemp(prefix="robustqual-warm-up-"))
     procs, locks = [], []
     for part in ("kernel", "reference"):
@@ -87,10 +92,31 @@ def pytest_unconfigure(config):
 _WARM_UPS = pytest.StashKey[tuple]()
 
 
-@pytest.fixture(scope="session", autouse=True)
-def _engine_ready():
-    """Wait (once per process) until the warm-ups of :func:`pytest_configure` are done."""
+#: Test paths that never run the engine (checked: they pass with the engine's launch and
+#: the reference's compiled functions replaced by a function that raises).  They run
+#: first, on the core the background compile leaves free, without waiting for it.
+ENGINE_FREE = ("tests/uq/", "tests/models/", "tests/numerics/", "tests/test_layers.py")
+_READY = []
+
+
+def _engine_free(item) -> bool:
+    return item.nodeid.startswith(ENGINE_FREE) or f"tests/{item.nodeid}".startswith(ENGINE_FREE)
+
+
+def pytest_collection_modifyitems(config, items):
+    """The engine-free tests first (stable): with ``--dist worksteal`` the first worker
+    starts on them while the other waits for the compile of a fresh clone."""
+    items.sort(key=lambda item: not _engine_free(item))
+
+
+@pytest.fixture(autouse=True)
+def _engine_ready(request):
+    """Before a test that may run the engine, wait (once per process) until the warm-ups
+    of :func:`pytest_configure` are done; an :data:`ENGINE_FREE` test does not wait."""
+    if _READY or _engine_free(request.node):
+        return
     for path in filter(None, os.environ.get(_LOCKS_ENV, "").split(os.pathsep)):
         with open(path) as lock:
             fcntl.flock(lock, fcntl.LOCK_SH)
             fcntl.flock(lock, fcntl.LOCK_UN)
+    _READY.append(True)
