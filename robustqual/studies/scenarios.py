@@ -48,7 +48,7 @@ from .paper import paper_tables
 
 __all__ = ["ModelSet", "MODEL_SETS", "DEFAULT_MODEL_SET", "GREENE_STATES", "get_model_set",
            "parachute_table", "earth_environment", "mars_environment", "av4_inputs",
-           "mars_inputs", "earth_test_inputs", "EARTH_VEHICLE_AREA"]
+           "mars_inputs", "earth_test_inputs", "EARTH_VEHICLE_AREA", "set_atmosphere"]
 
 #: Where Greene's fill time of AV-4 (Table 2) is evaluated: the simulated state at line
 #: stretch (0.985 s after mortar fire) or at mortar fire (the state of Table 1).
@@ -156,6 +156,14 @@ def _atmosphere(name: str, gas_constant: float | None = None):
         name, gas_constant=gas_constant)
 
 
+def set_atmosphere(name: str, model_set=DEFAULT_MODEL_SET):
+    """The registry atmosphere ``name`` as the model set reads it: the Mars Glenn fit with
+    the set's speed-of-sound gas constant, any other as registered."""
+    ms = get_model_set(model_set)
+    gas = float(ms.mars_gas_constant) if name == "mars_glenn" else None
+    return _atmosphere(name, gas)
+
+
 @lru_cache(maxsize=16)
 def earth_environment(model_set=DEFAULT_MODEL_SET) -> Environment:
     """US76 with the model set's parachute and Earth-vehicle drag."""
@@ -169,8 +177,7 @@ def mars_environment(model_set=DEFAULT_MODEL_SET) -> Environment:
     """The model set's Mars atmosphere (the Glenn fit with its speed-of-sound gas
     constant), parachute and Mars-vehicle drag."""
     ms = get_model_set(model_set)
-    gas = float(ms.mars_gas_constant) if ms.mars_atmosphere == "mars_glenn" else None
-    return Environment(_atmosphere(ms.mars_atmosphere, gas), parachute_table(ms),
+    return Environment(set_atmosphere(ms.mars_atmosphere, ms), parachute_table(ms),
                        drag_table(ms.mars_vehicle_cd))
 
 

@@ -12,7 +12,7 @@ from ..sim.dynamics import Environment, batch_inputs
 from ..sim.engine import StopCondition, simulate_one
 from ..sim.status import Status
 from .scenarios import (DEFAULT_MODEL_SET, EARTH_VEHICLE_AREA, MODEL_SETS, get_model_set,
-                        parachute_table)
+                        parachute_table, set_atmosphere)
 
 __all__ = ["TRAJECTORY_SCHEMA", "run_trajectory", "trajectory_frame", "format_trajectory"]
 
@@ -121,10 +121,8 @@ def run_trajectory(cfg: dict, where: str = "trajectory"):
         if not c["atmosphere_file"]:
             raise ValueError(f"{where}: atmosphere = 'profile' needs atmosphere_file")
         atm = get_atmosphere("profile", path=c["atmosphere_file"])
-    elif atm_name == "mars_glenn":               # the set's speed-of-sound gas constant
-        atm = get_atmosphere(atm_name, gas_constant=ms.mars_gas_constant)
-    else:
-        atm = get_atmosphere(atm_name)
+    else:                                        # Mars: the set's gas constant
+        atm = set_atmosphere(atm_name, ms)
     veh_cd = c["vehicle_cd"] or (ms.mars_vehicle_cd if mars else ms.earth_vehicle_cd)
     area = c["vehicle_area_m2"] or (ms.mars_vehicle_area if mars else EARTH_VEHICLE_AREA)
     env = Environment(atm, drag_table(c["parachute_cd"]) if c["parachute_cd"]

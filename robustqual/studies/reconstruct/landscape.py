@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...numerics.roots import solve_bracketed
-from ..earth_problem import EarthTestProblem, mars_target
+from ..earth_problem import DEFAULT_BOUNDS, EarthTestProblem, mars_target
 from ..responses import DFP_AVG, DFP_MAX, DT_MACH15
 from ..paper import paper_tables
 from .targets import table4_design
@@ -20,7 +20,8 @@ __all__ = ["objective_landscape"]
 
 
 def objective_landscape(model_set, model: str = "inflation_curve",
-                        gammas=np.linspace(-70.0, 30.0, 41), h_bracket=(30e3, 48e3)) -> dict:
+                        gammas=np.linspace(*DEFAULT_BOUNDS["flight_path_angle_deg"], 41),
+                        h_bracket=DEFAULT_BOUNDS["altitude_m"]) -> dict:
     """The gamma0 sweep at the paper's Table 4 mass of ``model`` (gamma_Mars = -30 deg).
 
     Returns
@@ -28,7 +29,9 @@ def objective_landscape(model_set, model: str = "inflation_curve",
     dict
         ``gamma_deg``, ``altitude_m`` (re-solved), ``rms_load_error_N``, ``dt_mach15_pct``,
         ``converged`` (lists), ``mass_kg``, ``paper`` (the paper's optimum: its design, its
-        responses flown here and, in ``printed``, the paper's own) and ``sweep_minimum`` (the sweep's best converged point).
+        responses flown here and, in ``printed``, the paper's own) and ``sweep_minimum``
+        (the sweep's best converged point).  The default sweep and bracket are the
+        optimizer's own box (``earth_problem.DEFAULT_BOUNDS``).
     """
     p = EarthTestProblem(mars_target(-30.0, model, model_set=model_set), model,
                          model_set=model_set, t_tol=None)
