@@ -99,8 +99,10 @@ ENGINE_FREE = ("tests/uq/", "tests/models/", "tests/numerics/", "tests/test_laye
 _READY = []
 
 
-def _engine_free(item) -> bool:
-    return item.nodeid.startswith(ENGINE_FREE) or f"tests/{item.nodeid}".startswith(ENGINE_FREE)
+def _engine_free(node) -> bool:
+    """Whether a test item or module lies under :data:`ENGINE_FREE`."""
+    nodeid = node.nodeid
+    return nodeid.startswith(ENGINE_FREE) or f"tests/{nodeid}".startswith(ENGINE_FREE)
 
 
 def pytest_collection_modifyitems(config, items):
@@ -109,14 +111,28 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=lambda item: not _engine_free(item))
 
 
-@pytest.fixture(autouse=True)
-def _engine_ready(request):
-    """Before a test that may run the engine, wait (once per process) until the warm-ups
-    of :func:`pytest_configure` are done; an :data:`ENGINE_FREE` test does not wait."""
-    if _READY or _engine_free(request.node):
+def _wait_for_engine():
+    """Wait (once per process) until the warm-ups of :func:`pytest_configure` are done."""
+    if _READY:
         return
     for path in filter(None, os.environ.get(_LOCKS_ENV, "").split(os.pathsep)):
         with open(path) as lock:
             fcntl.flock(lock, fcntl.LOCK_SH)
             fcntl.flock(lock, fcntl.LOCK_UN)
     _READY.append(True)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _engine_ready(request):
+    """Before a module that may run the engine, also in its module-scoped fixtures (an
+    autouse fixture comes first in its scope), wait for the warm-ups; an
+    :data:`ENGINE_FREE` module does not wait."""
+    if not _engine_free(request.node):
+        _wait_for_engine()
+
+
+@pytest.fixture(scope="session")
+def engine_ready():
+    """The same wait for a session-scoped fixture that runs the engine (it is set up before
+    any module-scoped one): request it there."""
+    _wait_for_engine()

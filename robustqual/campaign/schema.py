@@ -345,7 +345,7 @@ SCHEMA = {
                help="draws of the true AV-4 deploy state and fill time"),
         Option("n_grid", int, 201, lambda v: v >= 21, ">= 21",
                help="grid points of each constant's posterior"),
-        Option("n_nodes", int, 41, lambda v: v >= 5, ">= 5",
+        Option("n_nodes", int, 41, lambda v: v >= 21, ">= 21",
                help="values of each constant flown per draw; the grid is each draw's cubic "
                     "spline through them (>= n_grid flies every grid point)"),
         Option("seed", int, 1, lambda v: v >= 0, ">= 0", help="seed of the nuisance draws"),

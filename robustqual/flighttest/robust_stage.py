@@ -294,9 +294,10 @@ def near_optimal_text(no: dict) -> str:
         ("m_v", "vehicle_mass_kg", ",.0f", " kg"), ("h0", "altitude_m", ",.0f", " m"),
         ("gamma0", "flight_path_angle_deg", ".1f", " deg")) for lo, hi in [g[key]])
     return (f"{no['n_designs']} of the {no['n_evaluated']} feasible designs the optimizer "
-            f"evaluated are within {no['k_se']:g} standard errors of the best (P >= "
-            f"{no['p_threshold']:.4f}, se {no['standard_error']:.4f}): {span}. Any of "
-            "them is as good within the Monte Carlo noise; the optimum's digits say no more.")
+            f"evaluated are within {no['k_se']:g} standard errors of the best smoothed P "
+            f"(>= {no['p_threshold']:.4f}, se {no['standard_error']:.4f} of one design's "
+            f"estimate): {span}. Each design's estimate does not tell them apart; the "
+            "optimum's digits say no more.")
 
 
 def format_near_optimal(no) -> list:

@@ -13,8 +13,10 @@ callers) or :func:`entry` (the few functions Python calls, cached on disk with
   bench's 10,000 trajectories, four alternating pairs of processes: 0.195-0.201 s against
   0.204-0.213 s without it (about 5 % faster); ``arcp`` and ``nsz`` on top gained nothing.
   The compiled right-hand side then differs from the models' NumPy functions in the last
-  bits; the ``solve_ivp`` reference calls the same compiled functions, so the two paths
-  still agree bit for bit on it.
+  bits.  The ``solve_ivp`` reference calls the same compiled functions, but compiled on
+  their own, where the engine has them inlined into its kernel, and LLVM may fuse
+  differently in the two: they can differ in the last bit (the accuracy checks against
+  the reference, 1e-3 relative and 1 ms, are far above that).
 * Cache freshness.  numba keys a cached function on its own source file only, so a cached
   engine would survive an edit of the load models it has inlined.  The entry points' cache
   stamp is therefore a hash of every source file that holds a compiled piece (recorded by

@@ -11,8 +11,9 @@ bit in a few percent of calls, which moves F_p,avg by up to a few 1e-4 relative 
 step-size choice.  The compiled code uses the C library's ``pow`` (Greene's
 ``1/(gamma - 1)`` power of Eq. 7, the controller's exponents) and, for Eq. 8's
 ``tau^(n-1)`` with a whole ``n - 1 <= 8``, repeated multiplication (:func:`whole_power`);
-the reference calls the same compiled functions, so both paths agree bit for bit on the
-right-hand side.  NumPy's ``**`` only appears in the models' public NumPy functions and
+the reference calls the same compiled functions, so both paths do the same operations
+(up to where LLVM fuses a multiply and an add differently in the inlined kernel: the
+FMA contraction of :mod:`robustqual.sim.jit`).  NumPy's ``**`` only appears in the models' public NumPy functions and
 in the per-sample constants packed once per call
 (:func:`robustqual.sim.slots.pack_inputs`), which both paths share.
 

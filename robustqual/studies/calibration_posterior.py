@@ -290,7 +290,10 @@ def peak_loads(model: str, grid, nuisance: Nuisance, model_set: str, rtol: float
     With ``n_nodes < G`` the constant is flown at ``n_nodes`` equally spaced values over
     the grid's span (its ends included), and each draw's peak load on the grid is the
     not-a-knot cubic spline through them; a draw with a failed node (NaN) is flown at
-    every grid point instead, so that a failure stays where it is.  With ``n_nodes >= G``
+    every grid point instead, so that its failures stay where they are.  A failure
+    between two good nodes is not seen (the spline is finite there): the peak load is a
+    smooth, finite function of the constant wherever the trajectory is, so a failure
+    would need a failing band narrower than the node spacing.  With ``n_nodes >= G``
     every grid point is flown.
     """
     grid = np.asarray(grid, float)
@@ -298,7 +301,7 @@ def peak_loads(model: str, grid, nuisance: Nuisance, model_set: str, rtol: float
         return _flown_peak_loads(model, grid, nuisance, model_set, rtol)
     nodes = np.linspace(grid[0], grid[-1], n_nodes)
     at_nodes, mach_si, v_si = _flown_peak_loads(model, nodes, nuisance, model_set, rtol)
-    fp = CubicSpline(nodes, np.nan_to_num(at_nodes), axis=0)(grid)
+    fp = CubicSpline(nodes, np.where(np.isfinite(at_nodes), at_nodes, 0.0), axis=0)(grid)
     bad = ~np.all(np.isfinite(at_nodes), axis=0)
     if np.any(bad):
         fp[:, bad] = _flown_peak_loads(model, grid, _take(nuisance, bad), model_set, rtol)[0]

@@ -9,8 +9,6 @@ issue's targets, met or missed and by how much.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from .earth_problem import DEFAULT_BOUNDS, EarthTestProblem, mars_target
 from .reconstruct.targets import TOLERANCES, judge_group, paper_cells
 from .reconstruct.residuals import cell_values

@@ -5,13 +5,12 @@ prints it as side-by-side tables (paper, model, difference).
 """
 from __future__ import annotations
 
-import numpy as np
-
 from ..models.fill_time import greene_fill_time
 from .calibration import av4_atmosphere_variants, calibrate_av4
 from .mars import solve_mars_reference
 from .paper import paper_tables
 from .scenarios import DEFAULT_MODEL_SET, get_model_set
+from .reconstruct.targets import verdict
 from .table4_check import table4_report, validation_targets
 
 __all__ = ["validation_report", "format_report"]
@@ -157,9 +156,9 @@ def _table4_lines(rep: dict) -> list[str]:
 def _target_lines(rep: dict) -> list[str]:
     lines = ["", "Targets (issue 11)"]
     for name, t in rep["targets"].items():
-        state = "met" if t["met"] else f"MISSED by {t['missed_by']:.2f} {t['unit']}"
+        state, worst = verdict(t)
         lines.append(f"  {name:<42s} within {t['tolerance']:g} {t['unit']}: {state} "
-                     f"(worst {t['worst']}: {t['worst_error']:+.2f})")
+                     f"(worst {worst})")
         if "why" in t:
             lines.append(f"    why: {t['why']}")
     return lines

@@ -6,8 +6,13 @@ by it.  On a flat ridge the optimizer's end point is then one of many equally go
 and which one it reaches depends on its path (its starts, its tolerance, even the last bits
 of the arithmetic).  :func:`near_optimal` says how far that set reaches, from the designs
 the optimizer evaluated: every feasible one whose probability is within ``k_se`` standard
-errors of the best.  The evaluated designs sample the set along the optimizer's paths only,
-so the ranges are a lower bound on its extent.
+errors of the best.  The evaluated designs sample the set along the optimizer's paths only
+(finite-difference neighbours included), so the ranges are a lower bound on its extent.
+The band uses one design's own (binomial) standard error: with common random numbers the
+difference between two designs is resolved better than either estimate, so a design in
+the band may still be measurably worse than the best on the same samples.  The band says
+what one estimate per design can tell apart, which is what a reader of the printed
+probabilities has.
 """
 from __future__ import annotations
 

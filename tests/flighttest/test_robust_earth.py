@@ -79,4 +79,4 @@ n_starts = 1
     assert no["n_designs"] >= 1 and no["p_best"] >= -r["objective_smoothed"] - 1e-12
     for k, (lo, hi) in no["ranges"].items():
         assert lo <= r["robust_design"][k] <= hi
-    assert "as good: " in out and "standard errors of the best" in " ".join(out.split())
+    assert "as good: " in out and "standard errors of the best smoothed P" in " ".join(out.split())

@@ -136,14 +136,15 @@ def test_every_evaluated_point_is_kept_with_its_feasibility():
 
 
 def test_a_looser_ftol_stops_sooner():
-    # Rosenbrock's valley: SLSQP stops on the change of f, so 1e-4 takes fewer iterations
-    # than 1e-12 and ends farther from the optimum (1, 1)
+    # a curved valley with its minimum at (0.3, 0.09): SLSQP stops on the change of f, so
+    # each looser ftol takes fewer iterations and ends farther from the minimum
     def fun(X):
         x, y = X[:, 0], X[:, 1]
-        return (1 - x) ** 2 + 100 * (y - x**2) ** 2, np.zeros((len(X), 0)), np.zeros((len(X), 0))
+        return (x - 0.3) ** 2 + 10 * (y - x**2) ** 2, np.zeros((len(X), 0)), np.zeros((len(X), 0))
 
-    r = {t: multistart_minimize(fun, [(-2.0, 2.0), (-1.0, 3.0)], n_global=8, n_starts=1,
-                                seed=5, ftol=t, maxiter=500) for t in (1e-4, 1e-12)}
-    assert r[1e-4].runs[0].nit < r[1e-12].runs[0].nit
-    err = {t: np.linalg.norm(r[t].x - 1.0) for t in r}
-    assert err[1e-12] < 1e-3 < err[1e-4] or err[1e-12] < err[1e-4]
+    r = {t: multistart_minimize(fun, [(-1.0, 1.0), (-1.0, 1.0)], n_global=8, n_starts=1,
+                                seed=2, ftol=t) for t in (1e-2, 1e-4, 1e-12)}
+    nit = [r[t].runs[0].nit for t in (1e-2, 1e-4, 1e-12)]
+    err = [np.linalg.norm(r[t].x - [0.3, 0.09]) for t in (1e-2, 1e-4, 1e-12)]
+    assert nit[0] < nit[1] < nit[2]
+    assert err[0] > err[1] > err[2] and err[2] < 1e-3 < err[1]

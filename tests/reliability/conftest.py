@@ -123,7 +123,7 @@ def drop_dac_override():
 
 
 @pytest.fixture(scope="session")
-def tiny_reference(tmp_path_factory):
+def tiny_reference(tmp_path_factory, engine_ready):
     """A campaign file and its uninterrupted run, shared by the in-process fault tests."""
     d = tmp_path_factory.mktemp("tiny")
     f = write_campaign(d)
@@ -131,7 +131,7 @@ def tiny_reference(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def medium_reference(tmp_path_factory):
+def medium_reference(tmp_path_factory, engine_ready):
     """64,000 samples in 16 chunks (about a second of the compiled engine's work, so that
     a worker killed after the first chunk dies mid-run) and its uninterrupted run."""
     d = tmp_path_factory.mktemp("medium")

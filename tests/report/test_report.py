@@ -167,8 +167,9 @@ def test_title_page_says_how_far_the_designs_as_good_as_the_optimum_reach(run_di
     try:
         text = " ".join(" ".join(t.get_text() for t in fig.texts).split())
         assert ("As good within noise: 12 of the 80 feasible designs the optimizer evaluated "
-                "are within 2 standard errors of the best (P >= 0.9918, se 0.0016): m_v "
-                "2,650 to 2,760 kg, h0 38,900 to 39,400 m, gamma0 -44.5 to -20.0 deg") in text
+                "are within 2 standard errors of the best smoothed P (>= 0.9918, se 0.0016 "
+                "of one design's estimate): m_v 2,650 to 2,760 kg, h0 38,900 to 39,400 m, "
+                "gamma0 -44.5 to -20.0 deg") in text
     finally:
         plt.close(fig)
     # without the entry (an older run folder) the page has no such line

@@ -7,7 +7,7 @@ import numpy as np
 from ..scenarios import get_model_set
 from .fit import Fit
 from .residuals import cell_values, residual_vector
-from .targets import TOLERANCES, Cell, judge_group
+from .targets import TOLERANCES, Cell, judge_group, verdict
 
 __all__ = ["cell_rows", "targets_block", "fit_summary", "set_entry", "compare_sets",
            "format_reconstruction"]
@@ -97,9 +97,9 @@ def format_reconstruction(rep: dict) -> str:
     lines += ["", "errors: % of the paper's value (Tables 2-3), percentage points (Table 4); "
               "resid: error over max(tolerance, rounding)", "", "targets"]
     for name, t in best["targets"].items():
-        state = "met" if t["met"] else f"MISSED by {t['missed_by']:.2f} {t['unit']}"
+        state, worst = verdict(t, "worst_cell")
         lines.append(f"  {name:<28s} within {t['tolerance']:g} {t['unit']}: {state} "
-                     f"(worst {t['worst_cell']}: {t['worst_error']:+.2f})")
+                     f"(worst {worst})")
     lines += ["", "cost (0.5 sum resid^2) on the same cells:"]
     for n, s in rep["sets"].items():
         lines.append(f"  {n:<18s} {s['cost']:9.3f}   cells within tolerance "
@@ -140,9 +140,8 @@ def _conflict_lines(rep: dict) -> list[str]:
                      f"{c['fitted_cells']} cells; C_D0 "
                      + " ".join(f"{x:.4f}" for x in c["cd0_knots"]))
         for name, t in c["targets"].items():
-            state = "met" if t["met"] else f"missed by {t['missed_by']:.2f} {t['unit']}"
-            lines.append(f"    {name:<28s} {state} (worst {t['worst_cell']}: "
-                         f"{t['worst_error']:+.2f})")
+            state, worst = verdict(t, "worst_cell", "missed")
+            lines.append(f"    {name:<28s} {state} (worst {worst})")
     return lines
 
 

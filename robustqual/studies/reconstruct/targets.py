@@ -28,7 +28,8 @@ import numpy as np
 from ..paper import paper_tables
 from ..responses import DESIGN_VARIABLES, RESPONSES
 
-__all__ = ["Cell", "paper_cells", "table4_design", "TOLERANCES", "judge_group"]
+__all__ = ["Cell", "paper_cells", "table4_design", "TOLERANCES", "judge_group",
+           "verdict"]
 
 #: Target tolerance of each group of cells: relative (fraction) or percentage points.
 TOLERANCES = {"table2": 0.005, "table3_inflation_curve": 0.02, "table3_apparent_mass": 0.04,
@@ -168,3 +169,17 @@ def judge_group(pairs, tol: float, unit: str) -> dict:
     miss = None if err is None else max(0.0, abs(err) - tol)
     return {"tolerance": tol, "unit": unit, "met": miss == 0.0, "worst": worst,
             "worst_error": err, "missed_by": miss}
+
+
+def verdict(t: dict, cell_key: str = "worst", missed: str = "MISSED") -> tuple[str, str]:
+    """Printable state and worst cell of a :func:`judge_group` result (or the
+    reconstruction's, whose cell is under ``worst_cell``): ``("met" | "MISSED by 0.42 %"
+    | "MISSED (a cell failed)", "cell: +0.42" | "cell: failed")``."""
+    err = t["worst_error"]
+    if t["met"]:
+        state = "met"
+    elif t["missed_by"] is None:
+        state = f"{missed} (a cell failed)" if t[cell_key] else f"{missed} (no cell)"
+    else:
+        state = f"{missed} by {t['missed_by']:.2f} {t['unit']}"
+    return state, f"{t[cell_key]}: {'failed' if err is None else format(err, '+.2f')}"
