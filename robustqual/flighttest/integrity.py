@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["WriteError", "sha256_file", "sha256_array", "sha256_text", "json_safe",
-           "strict_json", "write_bytes_atomic", "write_json_atomic", "write_parquet_atomic", "read_json", "ChunkEntry", "Ledger",
-           "LEDGER_FORMAT"]
+           "strict_json", "write_bytes_atomic", "write_json_atomic", "write_parquet_atomic",
+           "read_json", "ChunkEntry", "Ledger", "LEDGER_FORMAT"]
 
 LEDGER_FORMAT = "robustqual-ledger-1"
 

@@ -479,8 +479,8 @@ def run_estimate(s: RunSettings, d: int, paired: bool, sensitivity: str,
     ``sensitivity`` is the resolved mode (``sobol``, ``shapley``, ``none``); the main job
     asks before its optimizer, when only the number of inputs is known.  ``scales``: the
     points of the scale curve (the campaign's own included), each but the campaign's own
-    evaluated on the probability rows of every chunk (the primary model's only); ``models``: the ensemble's members, each evaluated on
-    every row.
+    evaluated on the probability rows of every chunk (the primary model's only);
+    ``models``: the ensemble's members, each evaluated on every row.
     """
     extra, share = _scaled_rows(s, d, scales)
     rows = n_rows(s, d, sensitivity)

@@ -90,6 +90,12 @@ class OptimizeResult:
     evaluated: tuple = ()
 
 
+def _feasible(eq, ineq, eq_tol, ineq_tol):
+    """Whether every equality is within ``eq_tol`` and every inequality >= ``-ineq_tol``
+    (per row of 2-D arrays; a NaN constraint is not met)."""
+    return np.all(np.abs(eq) <= eq_tol, axis=-1) & np.all(ineq >= -ineq_tol, axis=-1)
+
+
 def _violation(eq, ineq):
     v = np.zeros(eq.shape[0] if eq.ndim > 1 else 1)
     if eq.size:
@@ -107,7 +113,7 @@ class _Scaled:
         self.fun, self.lo, self.hi = fun, lo, hi
         self.n_calls = 0
         self.n_points = 0
-        self.seen = []                  # (X, f, eq violation, ineq violation) of each call
+        self.seen = []                  # (X, f, eq, ineq) of each call
 
     def __call__(self, U):
         self.n_calls += 1
@@ -117,16 +123,15 @@ class _Scaled:
         f = np.asarray(f, float)
         eq = np.asarray(eq, float).reshape(U.shape[0], -1)
         ineq = np.asarray(ineq, float).reshape(U.shape[0], -1)
-        none = np.zeros((U.shape[0], 0))
-        self.seen.append((X, f, _violation(eq, none), _violation(none, ineq)))
+        self.seen.append((X, f, eq, ineq))
         return f, eq, ineq
 
     def evaluated(self, eq_tol, ineq_tol):
         """``(X, f, feasible)`` of every point evaluated so far."""
         if not self.seen:
             return np.zeros((0, self.lo.size)), np.zeros(0), np.zeros(0, bool)
-        X, f, v_eq, v_in = (np.concatenate(a) for a in zip(*self.seen))
-        return X, f, np.isfinite(f) & (v_eq <= eq_tol) & (v_in <= ineq_tol)
+        X, f, eq, ineq = (np.concatenate(a) for a in zip(*self.seen))
+        return X, f, np.isfinite(f) & _feasible(eq, ineq, eq_tol, ineq_tol)
 
 
 def _global_stage(evaluate, d, n_global, n_starts, seed, penalty, min_distance):
@@ -234,7 +239,7 @@ def _best(runs, eq_tol, ineq_tol, calls):
     """Sort the runs (feasible first, then finite by violation, then failed) into the
     result, whose status says which kind the best one is."""
     def feasible(r):
-        return _finite(r) and np.all(np.abs(r.eq) <= eq_tol) and np.all(r.ineq >= -ineq_tol)
+        return _finite(r) and bool(_feasible(r.eq, r.ineq, eq_tol, ineq_tol))
 
     runs.sort(key=lambda r: (not feasible(r), not _finite(r),
                              r.objective if feasible(r) else

@@ -13,8 +13,8 @@ step-size choice.  The compiled code uses the C library's ``pow`` (Greene's
 ``tau^(n-1)`` with a whole ``n - 1 <= 8``, repeated multiplication (:func:`whole_power`);
 the reference calls the same compiled functions, so both paths do the same operations
 (up to where LLVM fuses a multiply and an add differently in the inlined kernel: the
-FMA contraction of :mod:`robustqual.sim.jit`).  NumPy's ``**`` only appears in the models' public NumPy functions and
-in the per-sample constants packed once per call
+FMA contraction of :mod:`robustqual.sim.jit`).  NumPy's ``**`` only appears in the models'
+public NumPy functions and in the per-sample constants packed once per call
 (:func:`robustqual.sim.slots.pack_inputs`), which both paths share.
 
 State ``y`` of one sample (5,): speed V [m/s], flight path angle gamma [rad], altitude h

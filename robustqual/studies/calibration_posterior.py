@@ -128,6 +128,10 @@ class Nuisance:
     fill_time: np.ndarray
     weight: np.ndarray
 
+    def take(self, idx) -> "Nuisance":
+        """The draws at ``idx`` (indices or boolean mask)."""
+        return Nuisance(self.q[idx], self.mach[idx], self.fill_time[idx], self.weight[idx])
+
 
 def nuisance_draws(settings: CalibrationSettings) -> Nuisance:
     """Scrambled Sobol' normal draws of the true q, Mach and fill time about AV-4's
@@ -277,11 +281,6 @@ def _flown_peak_loads(model: str, values, nuisance: Nuisance, model_set: str,
     return fp, r.mach_si[:n], r.v_si[:n]
 
 
-def _take(nuisance: Nuisance, idx) -> Nuisance:
-    return Nuisance(nuisance.q[idx], nuisance.mach[idx], nuisance.fill_time[idx],
-                    nuisance.weight[idx])
-
-
 def peak_loads(model: str, grid, nuisance: Nuisance, model_set: str, rtol: float,
                n_nodes: int):
     """Peak load (G, n) of AV-4 on the posterior ``grid`` for every nuisance draw, and the
@@ -304,7 +303,7 @@ def peak_loads(model: str, grid, nuisance: Nuisance, model_set: str, rtol: float
     fp = CubicSpline(nodes, np.where(np.isfinite(at_nodes), at_nodes, 0.0), axis=0)(grid)
     bad = ~np.all(np.isfinite(at_nodes), axis=0)
     if np.any(bad):
-        fp[:, bad] = _flown_peak_loads(model, grid, _take(nuisance, bad), model_set, rtol)[0]
+        fp[:, bad] = _flown_peak_loads(model, grid, nuisance.take(bad), model_set, rtol)[0]
     return fp, mach_si, v_si
 
 

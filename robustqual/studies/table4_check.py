@@ -105,7 +105,7 @@ def validation_targets(rep: dict) -> dict:
         pairs = [(f"{e['load_model']} {r}", v["model"] - v["paper"])
                  for e in rep["table4"] for r, v in e["paper_design_flown"].items()]
         out["table4_paper_design_flown"] = judge_group(pairs, TOLERANCES["table4"],
-                                                  "percentage points")
+                                                       "percentage points")
         ic = [e for e in rep["table4"] if e["load_model"] == "inflation_curve"]
         if ic:
             g = ic[0]["reoptimised"]["flight_path_angle_deg"]

@@ -18,24 +18,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .robust import objective_probability
+
 __all__ = ["near_optimal", "objective_probability", "K_SE"]
 
 #: Standard errors of the best probability within which a design counts as as good. [-]
 K_SE = 2.0
-
-
-def objective_probability(formulation: str, f):
-    """The probability a robust objective ``f`` stands for, or None (``mean_std``).
-
-    ``max_p_all`` minimizes ``-P(all within)``, ``min_p_peak`` minimizes
-    ``1 - P(peak load within)``.
-    """
-    f = np.asarray(f, float)
-    if formulation == "max_p_all":
-        return -f
-    if formulation == "min_p_peak":
-        return 1.0 - f
-    return None
 
 
 def near_optimal(evaluated, formulation: str, n: int, names, k_se: float = K_SE):

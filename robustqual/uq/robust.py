@@ -29,7 +29,7 @@ import numpy as np
 from ..numerics.multistart import multistart_minimize
 
 __all__ = ["FORMULATIONS", "ERROR_KEY", "ENSEMBLE_MODES", "smooth_within", "RobustProblem",
-           "EnsembleRobustProblem"]
+           "EnsembleRobustProblem", "objective_probability"]
 
 FORMULATIONS = ("max_p_all", "min_p_peak", "mean_std")
 #: Key of the error measure that ``mean_std`` minimizes.
@@ -139,6 +139,18 @@ class RobustProblem:
     def optimize(self, **kwargs):
         """Global-then-local optimization; returns the optimizer's result."""
         return multistart_minimize(self.batch_fun, self.bounds, **kwargs)
+
+
+def objective_probability(formulation: str, f):
+    """The probability a formulation's objective ``f`` stands for, or None (``mean_std``
+    is not a probability): ``max_p_all`` minimizes ``-P(all within)``, ``min_p_peak``
+    ``1 - P(peak load within)`` (see :class:`RobustProblem`)."""
+    f = np.asarray(f, float)
+    if formulation == "max_p_all":
+        return -f
+    if formulation == "min_p_peak":
+        return 1.0 - f
+    return None
 
 
 #: How an ensemble of robust problems is judged: the worst member, or the weighted mean.
