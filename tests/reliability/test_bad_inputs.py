@@ -117,6 +117,11 @@ CASES = {
     "workers 10^6": (T, ["--workers", "1000000"], "expected an integer in [1, 256], got"),
     "worker timeout -1": (T, ["--worker-timeout", "-1"], "expected a finite number > 0"),
     "resume and force": (T, ["--resume", "--force"], "not allowed with argument"),
+    "robust ftol 0.5": (T + "[robust]\nftol = 0.5\n", [],
+                        "[robust]: ftol = 0.5: expected in [1e-14, 1e-2]"),
+    "robust ftol 0": (T + "[robust]\nftol = 0.0\n", [], "ftol = 0.0: expected in [1e-14"),
+    "posterior nodes 5": (T + "[calibration]\nn_nodes = 5\n", [],
+                          "[calibration]: n_nodes = 5: expected >= 21"),
 }
 
 
