@@ -11,8 +11,8 @@
   state, its derivative and a finite-difference second derivative; one extra evaluation.
   It starts the integration and every phase (the right-hand side jumps at t_SI and t_FI).
 
-Kinks of the right-hand side (drag-table breakpoints) are handled by the driver, see
-:mod:`robustqual.sim.driver`.
+Kinks of the right-hand side (drag-table breakpoints) are never inside a step: see
+:mod:`robustqual.sim.pieces`.
 """
 from __future__ import annotations
 
@@ -27,9 +27,11 @@ __all__ = ["next_step", "initial_step", "SAFETY", "BETA", "FAC_MIN", "FAC_MAX",
            "ERR_PREV_START", "LOG_ERR_PREV_START"]
 
 #: Safety factor on the predicted step [-].  0.8 rather than DOPRI5's 0.9: on the bench's
-#: 10,000 dispersed Earth tests 0.9 takes 37.3 accepted and 4.6 rejected steps per
-#: trajectory (12 %), 0.8 takes 42.0 and 3.9 (9.3 %), with the same accuracy against the
-#: reference: fewer rejections for about 10 % more steps.
+#: 10,000 dispersed Earth tests (steps on the drag tables' pieces) 0.9 takes 18.3 accepted
+#: and 1.39 rejected steps per trajectory (7.6 %), 0.8 takes 20.1 and 0.39 (2.0 %), in
+#: the same time (one thread, min of 8 runs: 0.114 and 0.113 s), with 3-6x smaller
+#: errors against the tight reference (F_p,avg 1.5e-7 against 3.7e-7, t_M1.5 0.9 us
+#: against 5.4 us on its 50 samples).
 SAFETY = 0.8
 BETA = 0.04       #: weight of the previous error (Hairer and Wanner's default for DOPRI5) [-]
 ALPHA = 1.0 / ORDER - 0.75 * BETA   #: exponent of the current error [-]
@@ -95,11 +97,11 @@ def initial_step(t, span, rtol, w, phase, T):
     """Starting step [s] at ``(t, y)`` with ``f(t, y)`` at ``V_F`` of the work array ``w``.
 
     At most ``span`` [s] (also when the estimate is not finite, so that a bad state fails
-    through the controller); absolute tolerances ``rtol * ATOL_UNITS``.
+    through the controller); absolute tolerances ``rtol * ATOL_UNITS`` of ``phase``.
     """
     sc, y1, f1 = L.V_I0, L.V_I1, L.V_I2
     for j in range(5):
-        w[sc + j] = rtol * L.ATOL_UNITS[j] + rtol * abs(w[L.V_Y + j])
+        w[sc + j] = rtol * L.ATOL_UNITS[phase, j] + rtol * abs(w[L.V_Y + j])
     d0, d1 = _rms(w, L.V_Y, sc), _rms(w, L.V_F, sc)
     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
     h0 = min(h0, span)

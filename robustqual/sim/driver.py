@@ -13,13 +13,10 @@ results, counters and stages; slots named in :mod:`robustqual.sim.slots`), the t
   controller (:mod:`robustqual.sim.control`); in an accepted step the events
   (:mod:`robustqual.sim.events`) and the load grid (:mod:`robustqual.sim.loadgrid`).
 * Kinks: the drag tables are piecewise linear in Mach, so the right-hand side has slope
-  jumps at their breakpoints, and a step across one is usually rejected; the controller
-  would then creep past it in small steps.  Instead the rejected step's dense output
-  locates the crossing (:func:`~robustqual.sim.events.kink_in_step`) and the retry ends
-  on it (the standard treatment of a known discontinuity, Hairer, Norsett and Wanner,
-  Sec. II.6).  Locating the crossing after the fact, rather than predicting it from the
-  step's start, keeps the step sequence a smoother function of the inputs, which the
-  optimizer's finite differences need (predicted landings stalled an SLSQP run).
+  jumps at their breakpoints.  A step integrates on one linear piece of the tables,
+  continued beyond it, and where it leaves the piece it ends there (located on its dense
+  output) and the next step starts on the neighbouring piece: no step crosses a kink
+  (:mod:`robustqual.sim.pieces`).  Events found past that point wait for the next step.
 * A non-physical state ends the sample with a :class:`Status`, never an exception: leaving
   the atmosphere or a drag table, a subsonic line stretch under Greene's model, a step size
   that underflows (non-finite states shrink the step until it does), or too many attempts.
@@ -30,9 +27,10 @@ import numpy as np
 
 from . import slots as L
 from .control import LOG_ERR_PREV_START, initial_step, next_step
-from .events import crossings, kink_in_step
+from .events import crossings
 from .jit import jit
 from .loadgrid import record_grid
+from .pieces import AT_START, enter_neighbour, piece_exit, set_piece
 from .physics import (INFLATED, INFLATING, PRE_DEPLOY, atmosphere_at, derivatives,
                       drag_coefficient, fill_time, mach_of)
 from .recorder import record_row
@@ -79,7 +77,8 @@ def start_inflation(w, T):
     if subsonic:
         return finish(_SUBSONIC, t, L.V_Y, w, T)
     if not (t_fill > 0.0 and np.isfinite(t + t_fill)):
-        on_p, on_v = drag_coefficient(mach, T, L.T_CDP)[1], drag_coefficient(mach, T, L.T_CDV)[1]
+        on_p = drag_coefficient(mach, T, L.T_CDP)[1]
+        on_v = drag_coefficient(mach, T, L.T_CDV)[1]
         if not (on_p and on_v):
             return finish(_OUT_OF_TABLE, t, L.V_Y, w, T)
         return finish(_STEP_FAILURE, t, L.V_Y, w, T)
@@ -109,6 +108,7 @@ def enter_phase(w, T, opt, rec):
     t, phase = w[L.S_T], int(w[L.S_PHASE])
     w[L.S_AT_LIMIT] = 1.0 if w[L.S_T_END] >= opt.t_max else 0.0
     w[L.S_T_END] = min(w[L.S_T_END], opt.t_max)
+    set_piece(w, mach_of(w, L.V_Y, T), T)
     load, mach, inside = derivatives(t, w, L.V_Y, L.V_F, phase, T)
     w[L.S_LOAD], w[L.S_MACH] = load, mach
     record_row(rec, w, t, L.V_Y, mach, load, phase)
@@ -152,10 +152,15 @@ def end_in_step(status, theta, h, w, T, rec):
 
 
 @jit(inline=True)
-def step_events(h, mach1, w, T, opt, grid, rec):
-    """Events and grid points of an accepted step; a terminal event ends the sample."""
+def step_events(h, mach1, theta_out, w, T, opt, grid, rec):
+    """Events and grid points of an accepted step up to fraction ``theta_out`` (where it
+    leaves its piece; inf if it does not); a terminal event ends the sample."""
     t, phase = w[L.S_T], int(w[L.S_PHASE])
     th_rec, th_end, status = crossings(phase, w[L.S_MACH], mach1, h, w, T, opt)
+    if th_end > theta_out + AT_START:         # past the piece: found on the next one
+        th_end, status = np.inf, RUNNING
+    if th_rec > theta_out + AT_START:
+        th_rec = np.inf
     tau_rec = np.inf
     if th_rec < np.inf:               # t_M1.5 and the F_p,avg window end here
         dense(th_rec, h, w, L.V_YS)
@@ -163,7 +168,8 @@ def step_events(h, mach1, w, T, opt, grid, rec):
         w[L.R_T_MACH15] = tau_rec
         w[L.R_FP_AVG] = (w[L.V_YS + 4] - w[L.S_Q_INT_FI]) / tau_rec
     if opt.grid_mode != L.GRID_NONE and phase == INFLATED:
-        cut = (t + th_end * h) - w[L.S_T_FI] if th_end < np.inf else np.inf
+        th_cut = min(th_end, theta_out)
+        cut = (t + th_cut * h) - w[L.S_T_FI] if th_cut < np.inf else np.inf
         record_grid(w, t, h, cut, tau_rec, T, opt, grid)
     if th_rec < np.inf and th_rec > th_end:   # a record crossing after the end does not count
         w[L.R_T_MACH15], w[L.R_FP_AVG] = np.nan, np.nan
@@ -187,6 +193,26 @@ def advance(h, hit, load1, mach1, w, rec):
 
 
 @jit
+def leave_piece(h, theta, down, w, T, rec):
+    """End the accepted step at fraction ``theta``, where it leaves its piece, and start
+    the next one on the neighbouring piece (the derivative there is evaluated anew)."""
+    dense(theta, h, w, L.V_YP)
+    t1 = w[L.S_T] + theta * h
+    for j in range(5):
+        w[L.V_Y + j] = w[L.V_YP + j]
+    enter_neighbour(w, down, T)
+    phase = int(w[L.S_PHASE])
+    load, mach, inside = derivatives(t1, w, L.V_Y, L.V_F, phase, T)
+    w[L.S_T], w[L.S_LOAD], w[L.S_MACH] = t1, load, mach
+    if phase != PRE_DEPLOY and load > w[L.R_FP_MAX]:
+        w[L.R_FP_MAX], w[L.R_T_FP_MAX] = load, t1
+    record_row(rec, w, t1, L.V_Y, mach, load, phase)
+    if not inside:
+        return out_of_range(t1, L.V_Y, w, T)
+    return RUNNING
+
+
+@jit
 def phase_end(w, T, opt, rec):
     """At a phase end: the time limit ends the sample, else the next phase begins."""
     if w[L.S_AT_LIMIT] != 0.0:
@@ -202,9 +228,9 @@ def phase_end(w, T, opt, rec):
 
 
 @jit(inline=True)
-def _error(w, rtol):
+def _error(w, rtol, phase):
     """Error norm of the step, NaN if its end state is not finite."""
-    err = error_norm(w, rtol)
+    err = error_norm(w, rtol, phase)
     for j in range(5):
         if not np.isfinite(w[L.V_Y1 + j]):
             return np.nan
@@ -220,23 +246,28 @@ def attempt_step(w, T, opt, grid, rec):
     if hit:
         h = remaining
     load1, mach1, inside1 = dopri_step(t, h, w, phase, T)
-    accepted, h_new, log_err = next_step(h, _error(w, opt.rtol), w[L.S_LOG_ERR_PREV],
+    accepted, h_new, log_err = next_step(h, _error(w, opt.rtol, phase), w[L.S_LOG_ERR_PREV],
                                          w[L.S_REJECTED] != 0.0)
+    theta_out, down = piece_exit(h, w[L.S_MACH], mach1, w, T) if accepted else (np.inf, False)
+    if not theta_out > AT_START:   # left its piece at once (a phase start on a kink):
+        enter_neighbour(w, down, T)                        # the same step on the next one
+        derivatives(t, w, L.V_Y, L.V_F, phase, T)
+        accepted, h_new, log_err = False, h, w[L.S_LOG_ERR_PREV]
     w[L.S_LOG_ERR_PREV], w[L.S_H] = log_err, min(h_new, opt.max_step)
     if not accepted:
         w[L.S_REJECTED] = 1.0
         w[L.C_REJECTED] += 1.0
-        h_kink = kink_in_step(h, w[L.S_MACH], mach1, w, T)
-        if h_kink < h:                     # retry ending exactly on the kink crossed
-            w[L.S_H] = h_kink
         if w[L.S_H] < 1e-12 * max(1.0, abs(t)):
             return finish(_STEP_FAILURE, t, L.V_Y, w, T)
         return RUNNING
     w[L.S_REJECTED] = 0.0
     w[L.C_ACCEPTED] += 1.0
-    status = step_events(h, mach1, w, T, opt, grid, rec)
+    status = step_events(h, mach1, theta_out, w, T, opt, grid, rec)
     if status != RUNNING:
         return status
+    if theta_out < np.inf:      # the new piece's error constant is unknown: as after a
+        w[L.S_REJECTED] = 1.0   # rejection, the next accepted step may not grow
+        return leave_piece(h, theta_out, down, w, T, rec)
     if not inside1:
         return out_of_range(t + h, L.V_Y1, w, T)
     advance(h, hit, load1, mach1, w, rec)

@@ -3,7 +3,8 @@
 An event function of the state, ``g(y) = mach(y) - value`` or ``g(y) = h - value``, changes
 sign inside the step; its root in the step fraction theta is found by the Illinois method
 (modified regula falsi) on the method's dense output (fourth order), to 1e-12 in theta.
-:func:`kink_in_step` finds the same way where a rejected step crossed a drag-table kink.
+:mod:`robustqual.sim.pieces` finds the same way where a step leaves the drag tables'
+linear piece it integrated on.
 :func:`crossings` applies the engine's events to one step: the record Mach number
 (t_M1.5 and the F_p,avg window) and a stop Mach number after full inflation, a stop
 altitude and the ground in every phase; the earliest terminal one ends the trajectory.
@@ -18,16 +19,11 @@ from .physics import INFLATED, mach_of
 from .rk import dense
 from .status import Status
 
-__all__ = ["MACH", "ALTITUDE", "event_value", "illinois", "crossings", "kink_in_step",
-           "KINK_MIN_FRACTION"]
+__all__ = ["MACH", "ALTITUDE", "event_value", "illinois", "crossings"]
 
 MACH, ALTITUDE = 0, 1   #: kinds of event function
 _STOP_MACH, _STOP_ALT = int(Status.STOP_MACH), int(Status.STOP_ALTITUDE)
 _STOP_ALT_EARLY, _GROUND = int(Status.STOP_ALTITUDE_BEFORE_FI), int(Status.GROUND)
-#: A kink crossed this close to a step's start (fraction of the step) is left alone. [-]
-KINK_MIN_FRACTION = 0.05
-#: Tolerance in the step fraction of a kink's location (a retry lands this close). [-]
-KINK_TOL = 1e-6
 
 
 @jit
@@ -116,18 +112,3 @@ def crossings(phase, mach0, mach1, h, w, T, opt):
         if th < theta_end:
             theta_end, status = th, _GROUND
     return theta_rec, theta_end, status
-
-
-@jit
-def kink_in_step(h, mach0, mach1, w, T):
-    """Where the step in ``w`` (of size ``h`` [s], Mach ``mach0`` to ``mach1``) first
-    crosses a drag-table kink, as a step size [s] (``h`` if it crosses none)."""
-    off, n = int(T[L.T_KINKS]), int(T[L.T_KINKS_N])
-    best = 1.0
-    for k in range(n):
-        mk = T[off + k]
-        if (mach1 < mk < mach0) or (mach0 < mk < mach1):
-            th = illinois(MACH, mk, mach0 - mk, mach1 - mk, h, w, T, KINK_TOL)
-            if KINK_MIN_FRACTION < th < best:
-                best = th
-    return best * h

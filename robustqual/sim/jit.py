@@ -6,17 +6,14 @@ callers) or :func:`entry` (the few functions Python calls, cached on disk with
 
 * ``error_model="numpy"``: a division by zero gives inf or NaN as in NumPy (then a status),
   never a ``ZeroDivisionError`` from inside the engine.
-* ``fastmath={"contract"}``: LLVM may fuse a multiply and an add into one fused
-  multiply-add (one rounding instead of two).  This is the only fast-math flag: NaN and inf
-  keep their meaning (the engine's statuses rely on them), and no reassociation changes the
-  order of the arithmetic.  Measured with ``NUMBA_NUM_THREADS=1``, min of 8 runs of the
-  bench's 10,000 trajectories, four alternating pairs of processes: 0.195-0.201 s against
-  0.204-0.213 s without it (about 5 % faster); ``arcp`` and ``nsz`` on top gained nothing.
-  The compiled right-hand side then differs from the models' NumPy functions in the last
-  bits.  The ``solve_ivp`` reference calls the same compiled functions, but compiled on
-  their own, where the engine has them inlined into its kernel, and LLVM may fuse
-  differently in the two: they can differ in the last bit (the accuracy checks against
-  the reference, 1e-3 relative and 1 ms, are far above that).
+* No fast-math flags, not even ``contract`` (fused multiply-add): numba emits the code it
+  runs in the compiling process and the object code it caches on disk with different
+  code-generation settings, and LLVM fused differently in the two.  With ``contract`` a
+  freshly compiled engine and the same engine loaded from the cache gave different last
+  bits in 209 of the bench's 10,000 trajectories (F_p,avg and t_M1.5 by up to 1.9e-9
+  relative), so a run resumed in a new process would not have been bit-identical to an
+  uninterrupted one; without it the two agree bit for bit (``tests/sim/test_first_run.py``
+  checks 2,000 trajectories).  It was worth about 5 % of the engine's time.
 * Cache freshness.  numba keys a cached function on its own source file only, so a cached
   engine would survive an edit of the load models it has inlined.  The entry points' cache
   stamp is therefore a hash of every source file that holds a compiled piece (recorded by
@@ -41,7 +38,7 @@ __all__ = ["jit", "jitable", "overload_with", "entry", "source_stamp", "SOURCES"
 if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "forksafe"
 
-_OPTIONS = dict(error_model="numpy", fastmath={"contract"})
+_OPTIONS = dict(error_model="numpy")
 #: Source files of every compiled piece (their hash is the entry points' cache stamp);
 #: this file too, for the options above.
 SOURCES: set[str] = {__file__}

@@ -12,9 +12,8 @@ step-size choice.  The compiled code uses the C library's ``pow`` (Greene's
 ``1/(gamma - 1)`` power of Eq. 7, the controller's exponents) and, for Eq. 8's
 ``tau^(n-1)`` with a whole ``n - 1 <= 8``, repeated multiplication (:func:`whole_power`);
 the reference calls the same compiled functions, so both paths do the same operations
-(up to where LLVM fuses a multiply and an add differently in the inlined kernel: the
-FMA contraction of :mod:`robustqual.sim.jit`).  NumPy's ``**`` only appears in the models'
-public NumPy functions and in the per-sample constants packed once per call
+(no fast-math flags, see :mod:`robustqual.sim.jit`).  NumPy's ``**`` only appears in the
+models' public NumPy functions and in the per-sample constants packed once per call
 (:func:`robustqual.sim.slots.pack_inputs`), which both paths share.
 
 State ``y`` of one sample (5,): speed V [m/s], flight path angle gamma [rad], altitude h
@@ -35,7 +34,7 @@ from .dynamics import INFLATED, INFLATING, PRE_DEPLOY
 from .jit import jit, jitable, overload_with
 
 __all__ = ["PRE_DEPLOY", "INFLATING", "INFLATED", "table_row", "atmosphere_at",
-           "drag_coefficient", "derivatives", "fill_time", "mach_of"]
+           "drag_coefficient", "drag_on_piece", "derivatives", "fill_time", "mach_of"]
 
 # the models' functions, compiled from their own source where the code below calls them
 jitable(cell, offset_speed_of_sound, area_ratio, canopy_terms, canopy_terms_inflated,
@@ -88,6 +87,19 @@ def drag_coefficient(mach, T, slot):
 
 
 @jit(inline=True)
+def drag_on_piece(mach, T, slot, i):
+    """C_D at ``mach`` on the line through cell ``i`` of the drag table of header ``slot``
+    (extended beyond the cell), and whether ``mach`` is on the table.
+
+    Inside cell ``i`` this is :func:`drag_coefficient`'s value, bit for bit.
+    """
+    u = (mach - T[slot]) * T[slot + 1]
+    k = int(T[slot + 3]) + 2 * i
+    inside = u >= -1e-9 and u <= T[slot + 2] - 1.0 + 1e-9
+    return T[k] + (u - i) * T[k + 1], inside
+
+
+@jit(inline=True)
 def mach_of(w, iy, T):
     """Mach number [-] of the state at ``w[iy:iy + 5]`` (speed of sound with dT)."""
     return w[iy] / atmosphere_at(w[iy + 2], w[L.RHO_SCALE], w[L.DT], T)[1]
@@ -109,7 +121,9 @@ def derivatives(t, w, iy, idy, phase, T):
     phase : int
         0 before line stretch, 1 inflating, 2 inflated.
     T : ndarray
-        Atmosphere and drag tables.
+        Atmosphere and drag tables.  The drag coefficients are the tables' at the Mach
+        number, or with ``w[S_PIECE]`` set, those of the linear piece of the tables the
+        step integrates on (:mod:`robustqual.sim.pieces`), continued beyond it.
 
     Returns
     -------
@@ -124,8 +138,12 @@ def derivatives(t, w, iy, idy, phase, T):
     rho, a, g, in_atm = atmosphere_at(w[iy + 2], w[L.RHO_SCALE], w[L.DT], T)
     mach = v / a
     q = 0.5 * rho * v * v
-    cd0, in_p = drag_coefficient(mach, T, L.T_CDP)
-    cdv, in_v = drag_coefficient(mach, T, L.T_CDV)
+    if w[L.S_PIECE] != 0.0:      # the engine: on the tables' piece of the step
+        cd0, in_p = drag_on_piece(mach, T, L.T_CDP, int(w[L.S_CELL_P]))
+        cdv, in_v = drag_on_piece(mach, T, L.T_CDV, int(w[L.S_CELL_V]))
+    else:
+        cd0, in_p = drag_coefficient(mach, T, L.T_CDP)
+        cdv, in_v = drag_coefficient(mach, T, L.T_CDV)
     m_p = w[L.M_P]
     if phase == INFLATING:
         t_fill = w[L.S_T_FILL]

@@ -28,6 +28,7 @@ def _work(y, p, t_fill):
     w = np.empty(L.N_WORK)
     w[:L.N_PARAMS] = p
     w[L.S_T_FILL] = t_fill
+    w[L.S_PIECE] = 0.0               # C_D looked up at the Mach number, no piece
     w[L.V_Y:L.V_Y + 5] = y
     return w
 

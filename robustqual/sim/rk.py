@@ -86,16 +86,17 @@ def dopri_step(t, h, w, phase, T):
 
 
 @jit(inline=True)
-def error_norm(w, rtol):
+def error_norm(w, rtol, phase):
     """Root-mean-square scaled error of the step in ``w`` (Hairer, Norsett and Wanner,
-    Sec. II.4), with the absolute tolerances ``rtol * ATOL_UNITS``.
+    Sec. II.4), with the absolute tolerances ``rtol * ATOL_UNITS`` of the step's ``phase``.
 
     A component with an infinite absolute tolerance is left out of the sum (not out of the
     count).  A step is accepted where the norm is <= 1; NaN for a non-finite estimate.
     """
     acc = 0.0
     for j in range(5):
-        scale = rtol * L.ATOL_UNITS[j] + rtol * max(abs(w[L.V_Y + j]), abs(w[L.V_Y1 + j]))
+        size = max(abs(w[L.V_Y + j]), abs(w[L.V_Y1 + j]))
+        scale = rtol * L.ATOL_UNITS[phase, j] + rtol * size
         r = w[L.V_ERR + j] / scale
         acc += r * r
     return np.sqrt(acc / 5)

@@ -46,11 +46,13 @@ _o = N_PARAMS
 # [N s], t_FI [s], the controller's memory (log of the last accepted error, last attempt
 # rejected),
 # the load grid's cursor (next grid index, previous point's tau [s] and squared error
-# [N^2], running integral [N^2 s], closed)
+# [N^2], running integral [N^2 s], closed), the drag tables' linear piece the steps
+# integrate on (1 if set, else C_D is looked up by Mach; the cell of each table on it;
+# the Mach numbers where it ends below and above; see :mod:`robustqual.sim.pieces`)
 (S_T, S_H, S_T_END, S_AT_LIMIT, S_PHASE, S_LOAD, S_MACH, S_T_FILL, S_Q_INT_FI, S_T_FI,
  S_LOG_ERR_PREV, S_REJECTED, S_G_NEXT, S_G_TAU_PREV, S_G_E_PREV, S_G_TOTAL,
- S_G_DONE) = range(_o, _o + 17)
-_o += 17
+ S_G_DONE, S_PIECE, S_CELL_P, S_CELL_V, S_PIECE_LO, S_PIECE_HI) = range(_o, _o + 22)
+_o += 22
 R0 = _o                  #: first result slot (results in RESULT_FIELDS order)
 (R_T_SI, R_T_FILL, R_T_FI, R_MACH_SI, R_V_SI, R_FP_MAX, R_T_FP_MAX, R_T_MACH15, R_FP_AVG,
  R_LOAD_ERROR_SQ, R_T_OVERLAP, R_MACH_FI, R_Q_FI, R_T_END, R_V_END, R_FPA_END, R_H_END,
@@ -60,10 +62,11 @@ C0 = _o                  #: first counter slot
 C_ACCEPTED, C_REJECTED, C_ROWS = range(_o, _o + N_COUNTS)
 _o += N_COUNTS
 # vectors (5,): state, step end state, error estimate, scratch, dense output, derivative
-# scratch, three for the initial step; then the stages K_k at V_K + 5 k (the derivative at
-# the time is the first stage, V_F, the last stage the next step's first)
-V_Y, V_Y1, V_ERR, V_TMP, V_YS, V_DY, V_I0, V_I1, V_I2 = range(_o, _o + 45, 5)
-V_K = _o + 45
+# scratch, three for the initial step, the state where a step leaves its piece; then the
+# stages K_k at V_K + 5 k (the derivative at the time is the first stage, V_F, the last
+# stage the next step's first)
+V_Y, V_Y1, V_ERR, V_TMP, V_YS, V_DY, V_I0, V_I1, V_I2, V_YP = range(_o, _o + 50, 5)
+V_K = _o + 50
 V_F = V_K
 N_WORK = V_K + 35
 
@@ -84,8 +87,14 @@ Options = namedtuple("Options", ["rtol", "max_step", "t_max", "record_mach", "st
                                  "stop_value", "grid_mode", "grid_dt", "grid_n",
                                  "ref_duration"])
 
-#: Absolute tolerance per state component, in units of ``rtol`` (downrange is left out).
-ATOL_UNITS = np.array([10.0, 0.1, 100.0, np.inf, 100.0])
+#: Absolute tolerance per state component (columns) in each phase (rows), in units of
+#: ``rtol``; an infinite one leaves the component out of the error control.  Downrange
+#: feeds no response; neither does int F_p dt before full inflation (F_p,avg integrates
+#: from t_FI), and controlling it there, where it grows from 0 like tau^(n+1), took 26
+#: of the 42 steps of the bench's trajectories for the inflation alone (8 without).
+ATOL_UNITS = np.array([[10.0, 0.1, 100.0, np.inf, np.inf],
+                       [10.0, 0.1, 100.0, np.inf, np.inf],
+                       [10.0, 0.1, 100.0, np.inf, 100.0]])
 #: History columns, in the order of the recorder's rows.
 HISTORY_COLUMNS = ("t", "V", "fpa", "h", "x", "mach", "load", "phase")
 

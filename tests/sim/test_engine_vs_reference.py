@@ -39,8 +39,14 @@ def test_mars_descents_10_random_cases_to_5km(mars_env, rng):
     inp = mars_inputs(rng.uniform(6e3, 9e3, n), rng.uniform(-45, 0, n), np.arange(n) % 2)
     stop = StopCondition("altitude", 5000.0)
     res, ref = _compare(inp, mars_env, stop)
-    np.testing.assert_allclose(res.mach_end, ref["mach_end"], rtol=1e-5)
-    np.testing.assert_allclose(res.t_end, ref["t_end"], rtol=1e-5)
+    # a 20 s descent at the default rtol 1e-7: up to 10 ppm in the end state (1e-5 held
+    # before the steps ended on the drag tables' kinks: 57 steps where 39 do now) ...
+    np.testing.assert_allclose(res.mach_end, ref["mach_end"], rtol=2e-5)
+    np.testing.assert_allclose(res.t_end, ref["t_end"], rtol=2e-5)
+    # ... and the error goes with the tolerance: 0.07 ppm at most at rtol 1e-9
+    tight = simulate(inp, mars_env, stop, rtol=1e-9)
+    np.testing.assert_allclose(tight.mach_end, ref["mach_end"], rtol=5e-7)
+    np.testing.assert_allclose(tight.t_end, ref["t_end"], rtol=5e-7)
 
 
 def test_av4_from_mortar_fire_with_greene_fill_time(earth_env):

@@ -1,4 +1,5 @@
 """A fresh clone's first run: an empty numba cache compiles, a second process loads it."""
+import hashlib
 import json
 import os
 import subprocess
@@ -11,7 +12,8 @@ from robustqual.bench import dispersed_earth_tests
 from robustqual.sim.engine import simulate
 
 SCRIPT = """
-import json, sys
+import hashlib, json, sys
+import numpy as np
 from robustqual.bench import dispersed_earth_tests
 from robustqual.sim import kernel
 from robustqual.sim.engine import simulate
@@ -19,9 +21,10 @@ from robustqual.studies.scenarios import earth_environment
 ready = kernel.is_compiled()
 said = []
 kernel.warm_up(said.append)
-r = simulate(dispersed_earth_tests(20), earth_environment("paper_fit"))
-print(json.dumps({"ready": ready, "said": said, "fp_max": [x.hex() for x in r.fp_max],
-                  "t_mach15": [x.hex() for x in r.t_mach15]}))
+r = simulate(dispersed_earth_tests(2000), earth_environment("paper_fit"))
+bits = np.c_[r.fp_max, r.fp_avg, r.t_mach15, r.accepted_steps, r.rejected_steps]
+print(json.dumps({"ready": ready, "said": said, "n": len(r),
+                  "digest": hashlib.sha256(bits.tobytes()).hexdigest()}))
 """
 
 
@@ -35,8 +38,11 @@ def test_empty_numba_cache_compiles_then_loads(tmp_path, earth_env):
     assert not cold["ready"] and len(cold["said"]) == 1 and "compiling" in cold["said"][0]
     assert warm["ready"] and warm["said"] == []
     assert any(p.suffix == ".nbi" for p in tmp_path.rglob("*"))
-    here = simulate(dispersed_earth_tests(20), earth_env)
-    for run in runs:      # the same bits as this process (cached or not)
-        assert run["fp_max"] == [x.hex() for x in here.fp_max]
-        assert run["t_mach15"] == [x.hex() for x in here.t_mach15]
+    # the same bits compiled in the process and loaded from the cache, and as this process:
+    # with fast-math contraction the two differed in ~2 % of trajectories (sim/jit.py)
+    here = simulate(dispersed_earth_tests(2000), earth_env)
+    bits = np.c_[here.fp_max, here.fp_avg, here.t_mach15, here.accepted_steps,
+                 here.rejected_steps]
+    assert cold["n"] == warm["n"] == 2000
+    assert cold["digest"] == warm["digest"] == hashlib.sha256(bits.tobytes()).hexdigest()
     assert np.all(np.isfinite(here.fp_max))

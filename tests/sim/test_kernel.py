@@ -74,12 +74,14 @@ def test_history_run_gives_the_same_results(earth_env):
 
 def test_pi_controller_rejects_under_10_percent_of_accepted_steps(earth_env):
     # the bench's dispersed Earth tests (both load models), at the bench's rtol 1e-7;
-    # the NumPy engine it replaces rejected 23.2 steps per 34.5 accepted on them
+    # the NumPy engine it replaces rejected 23.2 steps per 34.5 accepted on them, the
+    # compiled engine 3.9 per 42.0 while its steps crossed the drag tables' kinks; on the
+    # tables' pieces (sim/pieces.py) 0.39 per 20.1
     res = simulate(dispersed_earth_tests(2000), earth_env, rtol=1e-7)
     assert res.ok.all()
     ratio = res.rejected_steps.sum() / res.accepted_steps.sum()
-    assert ratio < 0.1, ratio
-    assert 20 < res.accepted_steps.mean() < 60
+    assert ratio < 0.05, ratio
+    assert 15 < res.accepted_steps.mean() < 30
 
 
 def test_cache_stamp_covers_every_compiled_source():
@@ -89,8 +91,8 @@ def test_cache_stamp_covers_every_compiled_source():
     names = {p.replace("\\", "/").split("robustqual/")[-1] for p in cache.sources}
     for f in ("models/loads.py", "models/tables.py", "models/atmosphere.py",
               "models/fill_time.py", "sim/physics.py", "sim/rk.py", "sim/control.py",
-              "sim/events.py", "sim/loadgrid.py", "sim/recorder.py", "sim/driver.py",
-              "sim/kernel.py"):
+              "sim/events.py", "sim/pieces.py", "sim/loadgrid.py", "sim/recorder.py",
+              "sim/driver.py", "sim/kernel.py"):
         assert f in names, f
     assert cache._cache_file._source_stamp == source_stamp(cache.sources)
     assert set(cache.sources) <= SOURCES

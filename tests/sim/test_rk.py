@@ -7,7 +7,8 @@ from robustqual.models.aero import drag_table
 from robustqual.models.atmosphere import from_profile
 from robustqual.sim import slots as L
 from robustqual.sim import rk
-from robustqual.sim.dynamics import INFLATED, Environment, batch_inputs
+from robustqual.sim.dynamics import (INFLATED, INFLATING, PRE_DEPLOY, Environment,
+                                     batch_inputs)
 from robustqual.sim.physics import derivatives
 
 
@@ -62,9 +63,15 @@ def test_error_norm_is_the_scaled_rms():
     w[L.V_Y1:L.V_Y1 + 5] = [90.0, 0.2, 1100.0, 6.0, 20.0]
     w[L.V_ERR:L.V_ERR + 5] = [1e-3, 1e-6, 1e-2, 1e3, 1e-4]
     rtol = 1e-6
-    scale = rtol * L.ATOL_UNITS + rtol * np.array([100.0, 0.2, 1100.0, 6.0, 20.0])
+    atol = rtol * np.array([10.0, 0.1, 100.0, np.inf, 100.0])
+    scale = atol + rtol * np.array([100.0, 0.2, 1100.0, 6.0, 20.0])
     r = np.array([1e-3, 1e-6, 1e-2, 0.0, 1e-4]) / scale   # downrange is left out
-    assert rk.error_norm(w, rtol) == pytest.approx(np.sqrt(np.sum(r**2) / 5), rel=1e-14)
+    assert rk.error_norm(w, rtol, INFLATED) == pytest.approx(np.sqrt(np.sum(r**2) / 5),
+                                                             rel=1e-14)
+    r[4] = 0.0         # before full inflation int F_p dt is left out too
+    for phase in (PRE_DEPLOY, INFLATING):
+        assert rk.error_norm(w, rtol, phase) == pytest.approx(np.sqrt(np.sum(r**2) / 5),
+                                                              rel=1e-14)
 
 
 def test_dense_output_is_continuous_and_accurate(flat):
