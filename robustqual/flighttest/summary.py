@@ -66,8 +66,9 @@ def _dispersion_entry(d, role: str) -> dict:
     """One input of the summary: its parameters (a table by its quantiles), role, source."""
     if d.kind in TABLE_KINDS:
         lo, med, hi = d.ppf(np.array([0.025, 0.5, 0.975]))
-        par = {k: round(float(v), 9) for k, v in (("median", med), ("std", d.std),
-                                                   ("p2_5", lo), ("p97_5", hi))}
+        par = {k: round(float(v), 9) + 0.0 for k, v in (("median", med), ("std", d.std),
+                                                         ("p2_5", lo), ("p97_5", hi))}
+        # (+ 0.0: a median rounded from -1e-12 is printed 0, not -0)
     else:
         par = dict(d.params)
     return {"name": d.name, "distribution": d.kind, **par, "role": role, "source": d.source}

@@ -109,3 +109,15 @@ def test_builder_gives_the_trigger_inputs_with_roles_and_pairs():
         av4_dispersions("altitude", "1-sigma", v, None, "inflation_curve", NOMINAL, ("mach",))
     with pytest.raises(ValueError, match="need the calibration posterior"):
         av4_dispersions("mach_q", "1-sigma", v, None, "inflation_curve", NOMINAL)
+
+
+def test_a_table_centred_on_zero_reports_its_median_as_0_not_minus_0():
+    from robustqual.flighttest.summary import _dispersion_entry
+    from robustqual.uq.distributions import Dispersion
+
+    # symmetric about 0 but for a 1e-13 shift: the rounded median is 0 and must print so
+    d = Dispersion("load_constant", "tabulated",
+                   {"x": [-1.0 - 1e-13, -1e-13, 1.0 - 1e-13], "cdf": [0.0, 0.5, 1.0]})
+    entry = _dispersion_entry(d, "constant")
+    assert entry["median"] == 0.0 and f"{entry['median']:g}" == "0"
+    assert entry["p2_5"] == pytest.approx(-0.95) and entry["p97_5"] == pytest.approx(0.95)
