@@ -95,7 +95,7 @@ def _quiet(message: str):
 
 def engine_ready(say=_quiet) -> None:
     """Make the compiled engine ready; on a first run (an empty numba cache) it compiles,
-    and ``say`` tells so first ("compiling the engine (first run only, ~20 s)")."""
+    and ``say`` tells so first ("compiling the engine (first run only, ~30 s)")."""
     from ..sim.kernel import warm_up
 
     warm_up(say)

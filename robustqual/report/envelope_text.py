@@ -9,7 +9,7 @@ from ..flighttest.model_ensemble import pair_label
 from ..studies.responses import RESPONSES
 from .layout import table
 
-__all__ = ["envelope_lines", "draw_model_table", "robust_models_page"]
+__all__ = ["model_table_height", "envelope_lines", "draw_model_table", "robust_models_page"]
 
 
 def _f(v, fmt=".3f") -> str:
@@ -35,17 +35,37 @@ def envelope_lines(s: dict) -> list:
     return out
 
 
-def draw_model_table(fig, s: dict, rect=None) -> None:
+#: Page height [fraction] of one row of the per-model table at its full font size.
+ROW_HEIGHT = 0.021
+#: The per-model table's lowest edge on a page (above the caption) [fraction of height].
+TABLE_FLOOR = 0.1
+
+
+def model_table_height(s: dict) -> float:
+    """Page height [fraction] the per-model table takes at its full size (0 if none)."""
+    n = len((s.get("epistemic") or {}).get("models", []))
+    return 0.0 if n < 2 else min(0.4, ROW_HEIGHT * (n + 1))
+
+
+def draw_model_table(fig, s: dict, rect=None, top=None) -> None:
     """The per-model table (P(all within), its interval, weight, each exceedance).
 
-    By default the table sits above the page's footer, one row of 0.021 of the page
-    height per model and the header (at most 0.4), so that a large ensemble does not run into the footer.
+    By default the table sits above the page's footer, one row of ``ROW_HEIGHT`` of the
+    page height per model and the header (at most 0.4), so that a large ensemble does not
+    run into the footer; with ``top`` (a fraction of the page height: where the text
+    above it ends) it is squeezed, with a smaller font, to stay below that.
     """
     models = (s.get("epistemic") or {}).get("models", [])
     if len(models) < 2:
         return
+    size = 9 if len(models) <= 6 else 7.5
     if rect is None:
-        rect = (0.05, 0.1, 0.9, min(0.4, 0.021 * (len(models) + 1)))
+        h = model_table_height(s)
+        if top is not None and top - TABLE_FLOOR < h:
+            room = max(top - TABLE_FLOOR, 0.3 * h)
+            size *= room / h
+            h = room
+        rect = (0.05, TABLE_FLOOR, 0.9, h)
     rows = [[pair_label(m["model_set"], m["load_model"]), _f(m["p_all_within"]),
              f"[{_f(m['lo'])}, {_f(m['hi'])}]",
              "-" if m["weight"] is None else f"{m['weight']:.3g}",
@@ -54,7 +74,7 @@ def draw_model_table(fig, s: dict, rect=None) -> None:
     cols = ["model set / load model", "P(all within)", "interval", "weight",
             *[f"P(|{k.removesuffix('_pct')}| > {band:g} %)" for k in RESPONSES]]
     table(fig.add_axes(rect), rows, cols, widths=[0.24, 0.1, 0.15, 0.06, 0.15, 0.15, 0.15],
-          fontsize=9 if len(models) <= 6 else 7.5, fill=True)
+          fontsize=size, fill=True)
 
 
 def _cell(x) -> str:

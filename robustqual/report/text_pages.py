@@ -10,7 +10,8 @@ import textwrap
 from ..flighttest.robust_stage import near_optimal_text
 from ..flighttest.summary import interval_label
 from ..studies.responses import RESPONSE_LABELS
-from .envelope_text import draw_model_table, envelope_lines
+from .envelope_text import (TABLE_FLOOR, draw_model_table, envelope_lines,
+                            model_table_height)
 from .layout import page, table
 
 __all__ = ["title_page", "dispersions_page", "exceedance_page", "failures_page",
@@ -35,8 +36,7 @@ def _robust_lines(robust) -> list:
             f"{_f(rp['robust']['p'])} [{_f(rp['robust']['wilson_lo'])}, "
             f"{_f(rp['robust']['wilson_hi'])}] on fresh samples, against "
             f"{_f(rp['deterministic']['p'])} at the deterministic optimum.",
-            *(textwrap.wrap("As good within noise: "
-                            + near_optimal_text(robust["near_optimal"]), 120)
+            *(["As good within noise: " + near_optimal_text(robust["near_optimal"])]
               if robust.get("near_optimal") else [])]
 
 
@@ -71,6 +71,29 @@ def _backtest_lines(run) -> list:
     return out
 
 
+#: Font sizes [pt] tried for the title page's text, largest first, until the per-model
+#: table fits below it at full size (else the table is squeezed below the smallest).
+TITLE_SIZES = (10.5, 9.5, 8.5, 7.5)
+_GAP = 0.02   # between the text and the table [fraction of the page height]
+
+
+def _fitted_text(fig, lines, table_height) -> float:
+    """Draw the title page's ``lines`` from the top, at the largest size that leaves
+    ``table_height`` (a fraction of the page) free above the floor; returns where the
+    text ends (minus a gap), as a fraction of the page height."""
+    renderer = fig.canvas.get_renderer()
+    for size in TITLE_SIZES:
+        width = int(120 * TITLE_SIZES[0] / size)          # characters across the page
+        wrapped = [w for line in lines
+                   for w in (textwrap.wrap(line, width) or [""])]
+        txt = fig.text(0.05, 0.88, "\n".join(wrapped), fontsize=size, va="top")
+        bottom = txt.get_window_extent(renderer).transformed(fig.transFigure.inverted()).y0
+        if bottom - _GAP - TABLE_FLOOR >= table_height or size == TITLE_SIZES[-1]:
+            return bottom - _GAP
+        txt.remove()
+    raise AssertionError("unreachable")
+
+
 def title_page(run):
     """Page 1: the question, the design and the answer."""
     s, d = run.summary, run.summary["design"]
@@ -78,7 +101,7 @@ def title_page(run):
     lines = [
         "Question: how likely is this Earth flight test to miss the Mars parachute "
         f"loads by more than ±{s['band_pct']:g} %?", "",
-        *[x for line in envelope_lines(s) for x in (textwrap.wrap(line, 120) + [""])],
+        *[x for line in envelope_lines(s) for x in (line, "")],
         f"Test design at line stretch: vehicle mass {d['vehicle_mass_kg']:,.1f} kg, "
         f"altitude {d['altitude_m']:,.0f} m, flight path angle "
         f"{d['flight_path_angle_deg']:.2f} deg, Mach {d['mach']:g}",
@@ -97,8 +120,7 @@ def title_page(run):
     lines += _backtest_lines(run)
 
     def draw(fig):
-        fig.text(0.05, 0.88, "\n".join(lines), fontsize=10.5, va="top", wrap=True)
-        draw_model_table(fig, s)
+        draw_model_table(fig, s, top=_fitted_text(fig, lines, model_table_height(s)))
     return page(f"robustqual risk report: {s['name']}",
                 "Summary of the campaign. Responses are percent differences Earth minus Mars "
                 "over the Mars value (negative: Mars larger), as in the seed paper's "

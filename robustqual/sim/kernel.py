@@ -6,7 +6,7 @@ result row, counters, grid row and history slice, and nothing is reduced across 
 so its result does not depend on the other samples, the thread count or how a batch is
 chunked, bit for bit.
 
-The first call compiles the engine (about 16 s here, once: the machine code is cached on
+The first call compiles the engine (about 20-40 s here, once: the machine code is cached on
 disk, numba's ``cache=True``, and reloaded in about 0.5 s by later processes, also after
 an edit of any compiled source, which invalidates the cache: see :mod:`robustqual.sim.jit`).
 :func:`is_compiled` and :func:`warm_up` let a command say so before it starts::
@@ -32,8 +32,9 @@ from .driver import integrate_one
 
 __all__ = ["run_batch", "launch", "is_compiled", "warm_up", "COLD_COMPILE_S"]
 
-#: Typical cold compile time on the 2-core development machine (``bench``: 16-17 s). [s]
-COLD_COMPILE_S = 20
+#: Typical cold compile time on the 2-core development machine (``bench``: 21-38 s,
+#: by the host's speed of the moment). [s]
+COLD_COMPILE_S = 30
 _INVALID = int(Status.INVALID_INPUT)
 _LOCK = threading.Lock()
 

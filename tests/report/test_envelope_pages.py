@@ -1,4 +1,7 @@
 """Page 1 leads with the model envelope; the robust designs under every model."""
+import json
+import shutil
+
 import matplotlib.pyplot as plt
 import pytest
 
@@ -78,3 +81,41 @@ def test_robust_designs_under_every_model_page(run_dir):
     for x in run.robust["epistemic"]["out_of_sample"]:
         assert f"{x['p_all_within']:.3f}" in text
     assert PAGES.index(robust_models_page) == PAGES.index(robust_page) + 1
+
+
+def _page_one_extents(run, n_models):
+    """Page 1 of ``run`` with ``n_models`` models: the bottom of its text and the top and
+    bottom of the per-model table, as fractions of the page height."""
+    e = run.summary["epistemic"]
+    models = [{**e["models"][k % len(e["models"])], "model_set": f"set_{k}"}
+              for k in range(n_models)]
+    summary = {**run.summary, "epistemic": {**e, "models": models}}
+    fig = title_page(type(run)(**{**run.__dict__, "summary": summary}))
+    try:
+        r = fig.canvas.get_renderer()
+        inv = fig.transFigure.inverted()
+        body = [t for t in fig.texts if t.get_text().startswith("Question")][0]
+        text_bottom = body.get_window_extent(r).transformed(inv).y0
+        table_ax = [ax for ax in fig.axes if ax.tables][0]
+        box = table_ax.get_position()
+        return text_bottom, box.y1, box.y0, table_ax.tables[0]
+    finally:
+        plt.close(fig)
+
+
+@pytest.mark.parametrize("n_models", [14, 40])
+def test_page_one_text_never_runs_into_the_model_table(run_dir, tmp_path, n_models):
+    # the default campaign's page 1 (14 models, a robust design with its near-optimal
+    # set, the AV-4 backtest) overlapped before; 40 models do not fit at full size: the
+    # text shrinks to its smallest size and the table squeezes
+    folder = tmp_path / "run"
+    shutil.copytree(run_dir, folder)
+    band = {"flown_percentile": 93.4, "p2_5": 63441.0, "p97_5": 73257.0, "inside_95": True,
+            "halfwidth_pct": 7.2, "informative": True}
+    (folder / "backtest.json").write_text(json.dumps(
+        {"models": {"inflation_curve": {"Fp_max": band}, "apparent_mass": {"Fp_max": band}}}))
+    run = read_run_folder(folder)
+    text_bottom, table_top, table_bottom, tab = _page_one_extents(run, n_models)
+    assert table_top < text_bottom
+    assert table_bottom >= 0.1 - 1e-9                       # above the caption
+    assert len(tab.get_celld()) == 7 * (n_models + 1)        # every model is on it
