@@ -147,7 +147,7 @@ def compile_times() -> dict:
     return out
 
 
-def run_bench(n: int = 10_000, n_loop: int = 50, repeats: int = 3, n_memory: int = 100_000,
+def run_bench(n: int = 10_000, n_loop: int = 50, repeats: int = 7, n_memory: int = 100_000,
               chunk_size: int = 20_000, rtol: float = 1e-7, seed: int = 2026,
               progress=None, measure_compile: bool | None = None) -> dict:
     """Run the benchmark; returns a JSON-ready dict (see the module docstring).
@@ -159,7 +159,9 @@ def run_bench(n: int = 10_000, n_loop: int = 50, repeats: int = 3, n_memory: int
     n_loop : int
         Samples for the per-sample loop and the tight reference (the first ``n_loop``).
     repeats : int
-        Timed repeats of the batched run (median reported).
+        Timed repeats of the batched run (median reported).  Seven, not three: a run of
+        10,000 takes about 0.1 s, and on this shared 2-core host single runs vary by a
+        factor of 1.5 from one to the next.
     n_memory : int
         Samples of the chunked memory run (0 skips it).
     chunk_size : int

@@ -33,7 +33,7 @@ def _bench_arguments(b):
     b.add_argument("--json", action="store_true", help="print JSON")
     b.add_argument("--n", type=count, default=10_000, help="batched trajectories")
     b.add_argument("--n-loop", type=count, default=50, help="solve_ivp loop samples")
-    b.add_argument("--repeats", type=count, default=3, help="timed batched runs")
+    b.add_argument("--repeats", type=count, default=7, help="timed batched runs (median)")
     b.add_argument("--n-memory", type=nonnegative_int, default=100_000,
                    help="trajectories of the chunked memory run (0 skips)")
     b.add_argument("--chunk-size", type=nonnegative_int, default=20_000,
