@@ -159,9 +159,7 @@ def run_bench(n: int = 10_000, n_loop: int = 50, repeats: int = 7, n_memory: int
     n_loop : int
         Samples for the per-sample loop and the tight reference (the first ``n_loop``).
     repeats : int
-        Timed repeats of the batched run (median reported).  Seven, not three: a run of
-        10,000 takes about 0.1 s, and on this shared 2-core host single runs vary by a
-        factor of 1.5 from one to the next.
+        Timed repeats of the batched run (median reported; single runs vary x1.5 here).
     n_memory : int
         Samples of the chunked memory run (0 skips it).
     chunk_size : int

@@ -249,15 +249,16 @@ def attempt_step(w, T, opt, grid, rec):
     accepted, h_new, log_err = next_step(h, _error(w, opt.rtol, phase), w[L.S_LOG_ERR_PREV],
                                          w[L.S_REJECTED] != 0.0)
     theta_out, down = piece_exit(h, w[L.S_MACH], mach1, w, T) if accepted else (np.inf, False)
-    if not theta_out > AT_START:   # left its piece at once (a phase start on a kink):
-        enter_neighbour(w, down, T)                        # the same step on the next one
+    retry = not theta_out > AT_START   # left its piece at once (a phase start on a kink):
+    if retry:                          # the same step again, on the piece it moves into
+        enter_neighbour(w, down, T)
         derivatives(t, w, L.V_Y, L.V_F, phase, T)
         accepted, h_new, log_err = False, h, w[L.S_LOG_ERR_PREV]
     w[L.S_LOG_ERR_PREV], w[L.S_H] = log_err, min(h_new, opt.max_step)
     if not accepted:
         w[L.S_REJECTED] = 1.0
         w[L.C_REJECTED] += 1.0
-        if w[L.S_H] < 1e-12 * max(1.0, abs(t)):
+        if not retry and w[L.S_H] < 1e-12 * max(1.0, abs(t)):
             return finish(_STEP_FAILURE, t, L.V_Y, w, T)
         return RUNNING
     w[L.S_REJECTED] = 0.0

@@ -18,9 +18,14 @@ What it cost before, measured on the bench's 2,000 dispersed Earth tests: the re
 the kink gave 3.7 rejected steps per trajectory against 0.01 with constant drag tables,
 and 2.4 more accepted ones.
 
-A Mach history that leaves a piece and comes back inside one step is not seen (as for
-any event found by a sign change between a step's ends); the Mach numbers of these
-trajectories are monotone between phase ends.
+A piece is kept by its index (the number of kinks below it), and each table's cell on it
+is taken at a point strictly inside it, so that the cell and the piece agree also where a
+table's grid puts a kink an ulp off (kinks closer than 1e-9 are merged, see
+:func:`robustqual.sim.slots.merged_kinks`).  A Mach history that leaves a piece and comes
+back inside one step is not seen (as for any event found by a sign change between a
+step's ends): that excursion is integrated on the piece's line, an error of the order of
+the slope jump times the overshoot; the Mach numbers of these trajectories are monotone
+between phase ends.
 """
 from __future__ import annotations
 
@@ -45,48 +50,71 @@ def _cell(mach, T, slot):
     return (k - int(T[slot + 3])) // 2
 
 
+@jit(inline=True)
+def _cell_on(at, inner, lo, hi, T, slot):
+    """The table's cell of ``at`` if that cell reaches inside the piece ``[lo, hi]`` by
+    more than rounding, else the cell of ``inner`` (a point well inside it)."""
+    i = _cell(at, T, slot)
+    c_lo = T[slot] + i / T[slot + 1]
+    c_hi = c_lo + 1.0 / T[slot + 1]
+    tol = 1e-9 * max(1.0, abs(at))
+    return i if (c_lo < hi - tol and c_hi > lo + tol) else _cell(inner, T, slot)
+
+
+@jit
+def _install(w, k, T, at):
+    """Make piece ``k`` (between kinks ``k - 1`` and ``k``, open at the ends) the steps'
+    piece: its bounds and each table's cell on it, that of the Mach number ``at`` where
+    that cell is on the piece (NaN: none), else that of a point well inside the piece."""
+    off, n = int(T[L.T_KINKS]), int(T[L.T_KINKS_N])
+    lo = T[off + k - 1] if k > 0 else -np.inf
+    hi = T[off + k] if k < n else np.inf
+    half = 0.5 / max(T[L.T_CDP + 1], T[L.T_CDV + 1])    # half a cell of the finer table
+    if k > 0 and k < n:
+        inner = 0.5 * (lo + hi)
+    elif k > 0:
+        inner = lo + half
+    elif k < n:
+        inner = hi - half
+    else:                          # no kinks: each table is one line
+        inner = 0.0
+    if np.isnan(at):
+        at = inner
+    w[L.S_PIECE], w[L.S_PIECE_K], w[L.S_PIECE_LO], w[L.S_PIECE_HI] = 1.0, k, lo, hi
+    w[L.S_CELL_P] = _cell_on(at, inner, lo, hi, T, L.T_CDP)
+    w[L.S_CELL_V] = _cell_on(at, inner, lo, hi, T, L.T_CDV)
+
+
 @jit
 def set_piece(w, mach, T):
     """Make the piece that holds ``mach`` the steps' piece (a kink at ``mach`` belongs to
     the piece above it, as a table's cell does)."""
     off, n = int(T[L.T_KINKS]), int(T[L.T_KINKS_N])
-    lo, hi = -np.inf, np.inf
-    for k in range(n):
-        mk = T[off + k]
-        if mk <= mach:
-            lo = mk
-        elif mk < hi:
-            hi = mk
-    w[L.S_PIECE], w[L.S_PIECE_LO], w[L.S_PIECE_HI] = 1.0, lo, hi
-    w[L.S_CELL_P], w[L.S_CELL_V] = _cell(mach, T, L.T_CDP), _cell(mach, T, L.T_CDV)
+    k = 0
+    while k < n and T[off + k] <= mach:
+        k += 1
+    _install(w, k, T, mach)
 
 
 @jit
 def enter_neighbour(w, down, T):
     """Make the piece below (``down``) or above the current one the steps' piece."""
-    lo, hi = w[L.S_PIECE_LO], w[L.S_PIECE_HI]
-    off, n = int(T[L.T_KINKS]), int(T[L.T_KINKS_N])
-    bound = lo if down else hi
-    beyond = np.nan               # the next kink past the one crossed
-    for k in range(n):
-        mk = T[off + k]
-        if (down and mk < bound) or (not down and mk > bound):
-            if np.isnan(beyond) or abs(mk - bound) < abs(beyond - bound):
-                beyond = mk
-    if np.isnan(beyond):          # none: half a cell of the finer table past the kink
-        half = 0.5 / max(T[L.T_CDP + 1], T[L.T_CDV + 1])
-        beyond = bound - 2.0 * half if down else bound + 2.0 * half
-    set_piece(w, 0.5 * (bound + beyond), T)
+    k = int(w[L.S_PIECE_K]) + (-1 if down else 1)
+    _install(w, min(max(k, 0), int(T[L.T_KINKS_N])), T, np.nan)
 
 
 @jit(inline=True)
 def piece_exit(h, mach0, mach1, w, T):
     """Where the step in ``w`` (size ``h`` [s], Mach ``mach0`` to ``mach1``) leaves its
-    piece: the fraction of the step (inf if its end is on the piece) and whether it
-    leaves it downwards."""
+    piece: the fraction of the step in [0, 1] (inf if its end is on the piece; 0 if its
+    start is not) and whether it leaves it downwards."""
     lo, hi = w[L.S_PIECE_LO], w[L.S_PIECE_HI]
     if mach1 < lo:
-        return illinois(MACH, lo, mach0 - lo, mach1 - lo, h, w, T), True
+        if not mach0 > lo:
+            return 0.0, True
+        return min(illinois(MACH, lo, mach0 - lo, mach1 - lo, h, w, T), 1.0), True
     if mach1 > hi:
-        return illinois(MACH, hi, mach0 - hi, mach1 - hi, h, w, T), False
+        if not mach0 < hi:
+            return 0.0, False
+        return min(illinois(MACH, hi, mach0 - hi, mach1 - hi, h, w, T), 1.0), False
     return np.inf, False

@@ -48,11 +48,13 @@ _o = N_PARAMS
 # the load grid's cursor (next grid index, previous point's tau [s] and squared error
 # [N^2], running integral [N^2 s], closed), the drag tables' linear piece the steps
 # integrate on (1 if set, else C_D is looked up by Mach; the cell of each table on it;
-# the Mach numbers where it ends below and above; see :mod:`robustqual.sim.pieces`)
+# the Mach numbers where it ends below and above; its index, the number of kinks below
+# it; see :mod:`robustqual.sim.pieces`)
 (S_T, S_H, S_T_END, S_AT_LIMIT, S_PHASE, S_LOAD, S_MACH, S_T_FILL, S_Q_INT_FI, S_T_FI,
  S_LOG_ERR_PREV, S_REJECTED, S_G_NEXT, S_G_TAU_PREV, S_G_E_PREV, S_G_TOTAL,
- S_G_DONE, S_PIECE, S_CELL_P, S_CELL_V, S_PIECE_LO, S_PIECE_HI) = range(_o, _o + 22)
-_o += 22
+ S_G_DONE, S_PIECE, S_CELL_P, S_CELL_V, S_PIECE_LO, S_PIECE_HI,
+ S_PIECE_K) = range(_o, _o + 23)
+_o += 23
 R0 = _o                  #: first result slot (results in RESULT_FIELDS order)
 (R_T_SI, R_T_FILL, R_T_FI, R_MACH_SI, R_V_SI, R_FP_MAX, R_T_FP_MAX, R_T_MACH15, R_FP_AVG,
  R_LOAD_ERROR_SQ, R_T_OVERLAP, R_MACH_FI, R_Q_FI, R_T_END, R_V_END, R_FPA_END, R_H_END,
@@ -144,6 +146,17 @@ def _kinks(tab):
     return tab.x0 + tab.dx * (1 + np.flatnonzero(jump))
 
 
+def merged_kinks(kinks, tol=1e-9):
+    """Sorted kinks with those within ``tol`` (relative, at least absolute) of the one
+    below merged into it: the two tables' grids may put the same breakpoint an ulp
+    apart, and a piece an ulp wide would be no piece (:mod:`robustqual.sim.pieces`)."""
+    out = []
+    for k in np.unique(kinks):
+        if not out or k - out[-1] > tol * max(1.0, abs(k)):
+            out.append(float(k))
+    return np.array(out)
+
+
 def pack_environment(env, reference=None) -> np.ndarray:
     """The atmosphere, drag tables, reference load values (or none) and the Mach numbers
     of the drag tables' kinks as one array."""
@@ -159,8 +172,8 @@ def pack_environment(env, reference=None) -> np.ndarray:
     ref = np.zeros(0) if reference is None else np.asarray(reference, dtype=float)
     header[T_H_MIN], header[T_H_MAX], header[T_GAMMA] = atm.h_min, atm.h_max, atm.gamma
     header[T_REF], header[T_REF_N] = off, ref.size
-    kinks = np.unique(np.concatenate([_kinks(env.parachute_cd._table),
-                                      _kinks(env.vehicle_cd._table)]))
+    kinks = merged_kinks(np.concatenate([_kinks(env.parachute_cd._table),
+                                         _kinks(env.vehicle_cd._table)]))
     header[T_KINKS], header[T_KINKS_N] = off + ref.size, kinks.size
     return np.concatenate([header] + parts + [ref, kinks])
 

@@ -1,12 +1,16 @@
 """Steps on the drag tables' linear pieces: no step crosses a kink (sim/pieces.py)."""
+import dataclasses
+
 import numpy as np
 import pytest
 
 from robustqual.bench import dispersed_earth_tests
+from robustqual.models.aero import DragTable
 from robustqual.sim import slots as L
-from robustqual.sim.engine import simulate
+from robustqual.sim.engine import StopCondition, simulate
 from robustqual.sim.physics import drag_coefficient, drag_on_piece
 from robustqual.sim.pieces import enter_neighbour, set_piece
+from robustqual.sim.slots import merged_kinks
 from robustqual.sim.reference import mach_point, simulate_reference
 from robustqual.studies.scenarios import earth_test_inputs
 
@@ -41,22 +45,56 @@ def _piece(w):
     return w[L.S_PIECE_LO], w[L.S_PIECE_HI]
 
 
+def _cell_of(mach, T):
+    return int(np.floor((mach - T[L.T_CDP]) * T[L.T_CDP + 1]))
+
+
+def _cell_on_piece(w, T):
+    """Whether the parachute table's cell of the piece reaches inside the piece."""
+    c_lo = T[L.T_CDP] + w[L.S_CELL_P] / T[L.T_CDP + 1]
+    lo, hi = _piece(w)
+    return c_lo < hi - 1e-9 and c_lo + 1.0 / T[L.T_CDP + 1] > lo + 1e-9
+
+
 def test_set_piece_and_its_neighbours(T):
     w = np.zeros(L.N_WORK)
     set_piece(w, 2.2, T)
     assert w[L.S_PIECE] == 1.0 and _piece(w) == pytest.approx((2.0, 2.5))
-    set_piece(w, 2.5, T)                      # a kink belongs to the piece above it
-    assert _piece(w) == pytest.approx((2.5, 3.0))
-    enter_neighbour(w, True, T)
-    assert _piece(w) == pytest.approx((2.0, 2.5))
-    assert w[L.S_CELL_P] == int(round((2.25 - T[L.T_CDP]) * T[L.T_CDP + 1]))
+    assert w[L.S_PIECE_K] == 4                 # 0.6, 1.2, 1.5 and 2.0 below it
+    set_piece(w, 2.5, T)                      # a kink belongs to the piece above it,
+    assert _piece(w) == pytest.approx((2.5, 3.0))   # as its own cell does
+    assert w[L.S_CELL_P] == _cell_of(2.5, T) and _cell_on_piece(w, T)
+    set_piece(w, np.nextafter(2.5, 0.0), T)    # an ulp below the kink: the piece below,
+    assert _piece(w) == pytest.approx((2.0, 2.5))   # and a cell on its line
+    assert _cell_on_piece(w, T)
     enter_neighbour(w, False, T)
     enter_neighbour(w, False, T)
     assert _piece(w) == pytest.approx((3.0, 3.5))
     enter_neighbour(w, False, T)              # the last kink: open above
     assert _piece(w)[0] == pytest.approx(3.5) and _piece(w)[1] == np.inf
-    set_piece(w, 0.3, T)
+    assert w[L.S_CELL_P] == _cell_of(3.505, T) and _cell_on_piece(w, T)
+    set_piece(w, 0.3, T)           # well inside its piece: the cell of the Mach number
     assert _piece(w)[0] == -np.inf and _piece(w)[1] == pytest.approx(0.6)
+    assert w[L.S_CELL_P] == _cell_of(0.3, T)
+
+
+def test_kinks_an_ulp_apart_are_one():
+    k = merged_kinks(np.array([1.5, 1.2, np.nextafter(1.2, 2.0), 1.21]))
+    assert k.tolist() == [1.2, 1.21, 1.5]
+
+
+def test_two_tables_on_different_grids_sharing_a_kink_fly_as_the_reference(earth_env):
+    # the vehicle table's grid starts at Mach 0.1, the parachute's at 0: their common
+    # breakpoint 1.2 falls an ulp apart on the two grids; the trajectory crosses it
+    vehicle = DragTable("test", np.array([0.1, 1.2, 4.0]), np.array([1.4, 1.6, 1.5]), "test")
+    env = dataclasses.replace(earth_env, vehicle_cd=vehicle)
+    inp = earth_test_inputs(np.array([2400.0, 3000.0]), 40e3, np.array([-10.0, -40.0]),
+                            mach0=2.0, model_set="paper_fit")
+    stop = StopCondition("mach", 1.0)
+    res, ref = simulate(inp, env, stop), simulate_reference(inp, env, stop)
+    assert res.ok.all(), res.counts()
+    np.testing.assert_allclose(res.t_end, ref["t_end"], rtol=1e-6)
+    np.testing.assert_allclose(res.fp_avg, ref["fp_avg"], rtol=1e-6)
 
 
 def test_no_accepted_step_crosses_a_kink(earth_env):
@@ -91,3 +129,21 @@ def test_a_line_stretch_on_a_kink_flies_as_the_reference(earth_env):
     for key in ("fp_max", "fp_avg"):
         assert getattr(res, key)[0] == pytest.approx(ref[key][0], rel=1e-6)
     assert res.t_mach15[0] == pytest.approx(ref["t_mach15"][0], abs=1e-5)
+
+
+def test_a_mach_an_ulp_below_a_kink_gets_a_cell_of_its_own_piece(earth_env):
+    # on a grid from Mach 0.1 the breakpoint 1.5 is the kink 1.5000000000000002, and the
+    # Mach number an ulp below it, 1.5, falls in the cell above it by the floor: the piece
+    # below must take a cell on its own line instead (else its whole piece would be
+    # integrated with the slope above)
+    table = DragTable("test", np.array([0.1, 1.5, 4.0]), np.array([0.6, 0.5, 0.3]), "test")
+    T = L.pack_environment(dataclasses.replace(earth_env, parachute_cd=table))
+    kink = T[int(T[L.T_KINKS])]
+    mach = np.nextafter(kink, 0.0)
+    assert np.floor((mach - T[L.T_CDP]) * T[L.T_CDP + 1]) == 140     # the cell above
+    w = np.zeros(L.N_WORK)
+    set_piece(w, mach, T)
+    assert w[L.S_PIECE_LO] == -np.inf and w[L.S_PIECE_HI] == kink
+    assert w[L.S_CELL_P] < 140 and _cell_on_piece(w, T)
+    cd = drag_on_piece(1.0, T, L.T_CDP, int(w[L.S_CELL_P]))[0]
+    assert cd == pytest.approx(0.6 + (0.5 - 0.6) / 1.4 * 0.9, abs=1e-12)   # the line below
