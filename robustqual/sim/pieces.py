@@ -24,8 +24,11 @@ table's grid puts a kink an ulp off (kinks closer than 1e-9 are merged, see
 :func:`robustqual.sim.slots.merged_kinks`).  A Mach history that leaves a piece and comes
 back inside one step is not seen (as for any event found by a sign change between a
 step's ends): that excursion is integrated on the piece's line, an error of the order of
-the slope jump times the overshoot; the Mach numbers of these trajectories are monotone
-between phase ends.
+the slope jump times the overshoot.  It can happen: a steep Earth test (gamma0 -60 to
+-80 deg) first speeds up after line stretch at Mach 3, by 0.002-0.007 in Mach, before the
+canopy slows it; across the Mach 3.0 kink of ``paper_fit`` (slope jump about 0.1 per Mach)
+that is at most about 7e-4 in C_D0 for part of a step.  Steps that end on the far side
+are caught as exits, as for any other crossing.
 """
 from __future__ import annotations
 
