@@ -60,7 +60,7 @@ def _combine(wts, w, n_stages, j, skip):
     return acc
 
 
-@jit
+@jit(inline=True)
 def dopri_step(t, h, w, phase, T):
     """One step of size ``h`` from ``(t, y)`` in the work array ``w``.
 
