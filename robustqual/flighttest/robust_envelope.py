@@ -24,7 +24,7 @@ from ..uq.exceedance import exceedance_table
 from ..uq.robust import EnsembleRobustProblem
 from ..uq.sampling import sample_unit
 from .model_ensemble import pair_label
-from .robust_problem import earth_robust_problem
+from .robust_problem import earth_robust_problem, minimize_robust
 
 __all__ = ["ensemble_specs", "optimize_envelope", "models_table", "format_robust_models"]
 
@@ -37,15 +37,6 @@ def ensemble_specs(spec) -> list:
            for i, e in enumerate(spec.ensemble)]
     first = [k for k, e in enumerate(spec.ensemble) if e["dispersions"] is None][0]
     return [out[first]] + out[:first] + out[first + 1:]
-
-
-def _minimize(prob, rb, starts, bounds):
-    try:
-        return prob.optimize(seed=rb.seed, n_global=rb.n_global, n_starts=rb.n_starts,
-                             starts=starts, ftol=rb.ftol)
-    except ValueError as exc:
-        raise ValueError(f"robust optimization over [earth.bounds] {bounds}: {exc}; check "
-                         "the bounds and the dispersions") from None
 
 
 def optimize_envelope(spec, rb, bounds: dict):
@@ -62,14 +53,14 @@ def optimize_envelope(spec, rb, bounds: dict):
     tests, probs, singles = [], [], {}
     for label, _, ms in members:
         test, prob = earth_robust_problem(ms, rb, bounds)
-        singles[label] = _minimize(prob, rb, det[None], bounds)
+        singles[label] = minimize_robust(prob, rb, det[None], bounds)
         tests.append(test)
         probs.append(prob)
     mode = "worst" if rb.model_objective == "worst_model" else "mixture"
     ens = EnsembleRobustProblem(probs, mode, [w for _, w, _ in members]
                                 if mode == "mixture" else None)
     starts = np.vstack([det] + [o.x for o in singles.values() if np.all(np.isfinite(o.x))])
-    opt = _minimize(ens, rb, starts, bounds)
+    opt = minimize_robust(ens, rb, starts, bounds)
     return tests[0], ens, opt, det, _polished(singles, probs, opt, rb, bounds)
 
 
@@ -82,7 +73,7 @@ def _polished(singles, probs, opt, rb, bounds):
     out = {}
     for (label, o), prob, f in zip(singles.items(), probs, F):
         if np.isfinite(o.objective) and f < o.objective:
-            o = _minimize(prob, rb, np.vstack([o.x, opt.x]), bounds)
+            o = minimize_robust(prob, rb, np.vstack([o.x, opt.x]), bounds)
         out[label] = o
     return out
 

@@ -8,7 +8,7 @@ from ..studies.responses import DESIGN_VARIABLES, DT_MACH15, RESPONSES
 from ..uq.robust import ERROR_KEY, RobustProblem
 from .uncertain import UncertainTest
 
-__all__ = ["EarthRobustProblem", "earth_robust_problem"]
+__all__ = ["EarthRobustProblem", "earth_robust_problem", "minimize_robust"]
 
 
 class EarthRobustProblem(RobustProblem):
@@ -74,3 +74,14 @@ def earth_robust_problem(spec, rb, bounds: dict):
                               band=spec.settings.band_pct, smoothing=rb.smoothing_pct, k=rb.k,
                               chance={DT_MACH15: rb.p_max_dt_mach15})
     return test, prob
+
+
+def minimize_robust(prob, rb, starts, bounds: dict):
+    """``prob.optimize`` with the ``[robust]`` budgets and stop, from ``starts`` (k, 3);
+    an infeasible search ends in a ValueError naming ``[earth.bounds]``."""
+    try:
+        return prob.optimize(seed=rb.seed, n_global=rb.n_global, n_starts=rb.n_starts,
+                             starts=starts, ftol=rb.ftol)
+    except ValueError as exc:
+        raise ValueError(f"robust optimization over [earth.bounds] {bounds}: {exc}; check "
+                         "the bounds and the dispersions") from None

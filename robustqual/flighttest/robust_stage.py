@@ -34,7 +34,7 @@ from .budget import Estimate, row_bytes
 from .folders import FolderLock, claim_folder
 from .integrity import write_json_atomic
 from .robust_envelope import format_robust_models, models_table, optimize_envelope
-from .robust_problem import earth_robust_problem
+from .robust_problem import earth_robust_problem, minimize_robust
 from .spec import RunSpec
 
 __all__ = ["RobustSettings", "run_robust", "format_robust", "near_optimal_text"]
@@ -144,13 +144,7 @@ def _optimize(spec: RunSpec, rb: RobustSettings, bounds: dict):
     """The robust optimum from the common samples; the deterministic one is a start."""
     test, prob = earth_robust_problem(spec, rb, bounds)
     det = spec.design.variables
-    try:
-        opt = prob.optimize(seed=rb.seed, n_global=rb.n_global, n_starts=rb.n_starts,
-                            starts=det[None], ftol=rb.ftol)
-    except ValueError as exc:
-        raise ValueError(f"robust optimization over [earth.bounds] {bounds}: {exc}; check "
-                         "the bounds and the dispersions") from None
-    return test, prob, opt, det
+    return test, prob, minimize_robust(prob, rb, det[None], bounds), det
 
 
 def robust_estimate(spec: RunSpec, rb: RobustSettings) -> Estimate:

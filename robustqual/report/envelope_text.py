@@ -47,25 +47,24 @@ def model_table_height(s: dict) -> float:
     return 0.0 if n < 2 else min(0.4, ROW_HEIGHT * (n + 1))
 
 
-def draw_model_table(fig, s: dict, rect=None, top=None) -> None:
+def draw_model_table(fig, s: dict, top: float) -> None:
     """The per-model table (P(all within), its interval, weight, each exceedance).
 
-    By default the table sits above the page's footer, one row of ``ROW_HEIGHT`` of the
-    page height per model and the header (at most 0.4), so that a large ensemble does not
-    run into the footer; with ``top`` (a fraction of the page height: where the text
-    above it ends) it is squeezed, with a smaller font, to stay below that.
+    The table sits above the page's footer, one row of ``ROW_HEIGHT`` of the page height
+    per model and the header (at most 0.4), so that a large ensemble does not run into the
+    footer; where the text above it ends lower than that, at ``top`` (a fraction of the
+    page height), it is squeezed, with a smaller font, to stay below it.
     """
     models = (s.get("epistemic") or {}).get("models", [])
     if len(models) < 2:
         return
     size = 9 if len(models) <= 6 else 7.5
-    if rect is None:
-        h = model_table_height(s)
-        if top is not None and top - TABLE_FLOOR < h:
-            room = max(top - TABLE_FLOOR, 0.3 * h)
-            size *= room / h
-            h = room
-        rect = (0.05, TABLE_FLOOR, 0.9, h)
+    h = model_table_height(s)
+    if top - TABLE_FLOOR < h:
+        room = max(top - TABLE_FLOOR, 0.3 * h)
+        size *= room / h
+        h = room
+    rect = (0.05, TABLE_FLOOR, 0.9, h)
     rows = [[pair_label(m["model_set"], m["load_model"]), _f(m["p_all_within"]),
              f"[{_f(m['lo'])}, {_f(m['hi'])}]",
              "-" if m["weight"] is None else f"{m['weight']:.3g}",

@@ -88,10 +88,11 @@ def _fitted_text(fig, lines, table_height) -> float:
                    for w in (textwrap.wrap(line, width) or [""])]
         txt = fig.text(0.05, 0.88, "\n".join(wrapped), fontsize=size, va="top")
         bottom = txt.get_window_extent(renderer).transformed(fig.transFigure.inverted()).y0
-        if bottom - _GAP - TABLE_FLOOR >= table_height or size == TITLE_SIZES[-1]:
-            return bottom - _GAP
-        txt.remove()
-    raise AssertionError("unreachable")
+        if bottom - _GAP - TABLE_FLOOR >= table_height:
+            break
+        if size != TITLE_SIZES[-1]:         # the smallest size stays, the table squeezes
+            txt.remove()
+    return bottom - _GAP
 
 
 def title_page(run):

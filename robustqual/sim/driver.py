@@ -138,16 +138,23 @@ def begin(w, T, opt, rec):
     return RUNNING
 
 
+@jit(inline=True)
+def reached(t, iy, load, mach, w, rec):
+    """A point of the trajectory reached (state at ``w[iy:]``): the peak load so far (after
+    line stretch) and the history row."""
+    phase = int(w[L.S_PHASE])
+    if phase != PRE_DEPLOY and load > w[L.R_FP_MAX]:
+        w[L.R_FP_MAX], w[L.R_T_FP_MAX] = load, t
+    record_row(rec, w, t, iy, mach, load, phase)
+
+
 @jit
 def end_in_step(status, theta, h, w, T, rec):
     """End the trajectory at a terminal event at fraction ``theta`` of the step."""
-    phase = int(w[L.S_PHASE])
     dense(theta, h, w, L.V_YS)
     te = w[L.S_T] + theta * h
-    load, mach, _ = derivatives(te, w, L.V_YS, L.V_DY, phase, T)
-    if phase != PRE_DEPLOY and load > w[L.R_FP_MAX]:
-        w[L.R_FP_MAX], w[L.R_T_FP_MAX] = load, te
-    record_row(rec, w, te, L.V_YS, mach, load, phase)
+    load, mach, _ = derivatives(te, w, L.V_YS, L.V_DY, int(w[L.S_PHASE]), T)
+    reached(te, L.V_YS, load, mach, w, rec)
     return finish(status, te, L.V_YS, w, T)
 
 
@@ -186,27 +193,19 @@ def advance(h, hit, load1, mach1, w, rec):
     for j in range(5):
         w[L.V_Y + j] = w[L.V_Y1 + j]
         w[L.V_F + j] = w[L.V_K + 30 + j]            # first same as last
-    phase = int(w[L.S_PHASE])
-    if phase != PRE_DEPLOY and load1 > w[L.R_FP_MAX]:
-        w[L.R_FP_MAX], w[L.R_T_FP_MAX] = load1, t1
-    record_row(rec, w, t1, L.V_Y, mach1, load1, phase)
+    reached(t1, L.V_Y, load1, mach1, w, rec)
 
 
 @jit
 def leave_piece(h, theta, down, w, T, rec):
     """End the accepted step at fraction ``theta``, where it leaves its piece, and start
     the next one on the neighbouring piece (the derivative there is evaluated anew)."""
-    dense(theta, h, w, L.V_YP)
+    dense(theta, h, w, L.V_Y)        # in place: the dense output starts from V_Y
     t1 = w[L.S_T] + theta * h
-    for j in range(5):
-        w[L.V_Y + j] = w[L.V_YP + j]
     enter_neighbour(w, down, T)
-    phase = int(w[L.S_PHASE])
-    load, mach, inside = derivatives(t1, w, L.V_Y, L.V_F, phase, T)
+    load, mach, inside = derivatives(t1, w, L.V_Y, L.V_F, int(w[L.S_PHASE]), T)
     w[L.S_T], w[L.S_LOAD], w[L.S_MACH] = t1, load, mach
-    if phase != PRE_DEPLOY and load > w[L.R_FP_MAX]:
-        w[L.R_FP_MAX], w[L.R_T_FP_MAX] = load, t1
-    record_row(rec, w, t1, L.V_Y, mach, load, phase)
+    reached(t1, L.V_Y, load, mach, w, rec)
     if not inside:
         return out_of_range(t1, L.V_Y, w, T)
     return RUNNING

@@ -39,7 +39,7 @@ from .events import MACH, illinois
 from .jit import jit
 from .physics import table_row
 
-__all__ = ["set_piece", "enter_neighbour", "piece_exit", "AT_START"]
+__all__ = ["set_piece", "enter_neighbour", "piece_exit", "bounds", "AT_START"]
 
 #: A step that leaves its piece before this fraction of its length left it at its start
 #: (a phase that starts on a kink, moving off the piece the Mach number was put on). [-]
@@ -64,14 +64,21 @@ def _cell_on(at, inner, lo, hi, T, slot):
     return i if (c_lo < hi - tol and c_hi > lo + tol) else _cell(inner, T, slot)
 
 
+@jit(inline=True)
+def bounds(k, T):
+    """Mach numbers [-] where piece ``k`` (between kinks ``k - 1`` and ``k``) ends below and
+    above (infinite at the open ends)."""
+    off, n = int(T[L.T_KINKS]), int(T[L.T_KINKS_N])
+    return (T[off + k - 1] if k > 0 else -np.inf), (T[off + k] if k < n else np.inf)
+
+
 @jit
 def _install(w, k, T, at):
-    """Make piece ``k`` (between kinks ``k - 1`` and ``k``, open at the ends) the steps'
-    piece: its bounds and each table's cell on it, that of the Mach number ``at`` where
-    that cell is on the piece (NaN: none), else that of a point well inside the piece."""
-    off, n = int(T[L.T_KINKS]), int(T[L.T_KINKS_N])
-    lo = T[off + k - 1] if k > 0 else -np.inf
-    hi = T[off + k] if k < n else np.inf
+    """Make piece ``k`` the steps' piece: its index and each table's cell on it, that of
+    the Mach number ``at`` where that cell is on the piece (NaN: none), else that of a
+    point well inside the piece."""
+    n = int(T[L.T_KINKS_N])
+    lo, hi = bounds(k, T)
     half = 0.5 / max(T[L.T_CDP + 1], T[L.T_CDV + 1])    # half a cell of the finer table
     if k > 0 and k < n:
         inner = 0.5 * (lo + hi)
@@ -83,7 +90,7 @@ def _install(w, k, T, at):
         inner = 0.0
     if np.isnan(at):
         at = inner
-    w[L.S_PIECE], w[L.S_PIECE_K], w[L.S_PIECE_LO], w[L.S_PIECE_HI] = 1.0, k, lo, hi
+    w[L.S_PIECE], w[L.S_PIECE_K] = 1.0, k
     w[L.S_CELL_P] = _cell_on(at, inner, lo, hi, T, L.T_CDP)
     w[L.S_CELL_V] = _cell_on(at, inner, lo, hi, T, L.T_CDV)
 
@@ -111,7 +118,7 @@ def piece_exit(h, mach0, mach1, w, T):
     """Where the step in ``w`` (size ``h`` [s], Mach ``mach0`` to ``mach1``) leaves its
     piece: the fraction of the step in [0, 1] (inf if its end is on the piece; 0 if its
     start is not) and whether it leaves it downwards."""
-    lo, hi = w[L.S_PIECE_LO], w[L.S_PIECE_HI]
+    lo, hi = bounds(int(w[L.S_PIECE_K]), T)
     if mach1 < lo:
         if not mach0 > lo:
             return 0.0, True

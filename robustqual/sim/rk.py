@@ -107,6 +107,7 @@ def dense(theta, h, w, iout):
     """State at fraction ``theta`` in [0, 1] of the step in ``w``, into ``w[iout:iout+5]``.
 
     Fourth-order accurate; equal to the step's result at ``theta = 1`` to rounding.
+    ``iout = V_Y`` moves the step's start there in place (the stages are not touched).
     """
     for j in range(5):
         w[iout + j] = w[L.V_Y + j]

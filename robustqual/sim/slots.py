@@ -48,13 +48,11 @@ _o = N_PARAMS
 # the load grid's cursor (next grid index, previous point's tau [s] and squared error
 # [N^2], running integral [N^2 s], closed), the drag tables' linear piece the steps
 # integrate on (1 if set, else C_D is looked up by Mach; the cell of each table on it;
-# the Mach numbers where it ends below and above; its index, the number of kinks below
-# it; see :mod:`robustqual.sim.pieces`)
+# its index, the number of kinks below it; see :mod:`robustqual.sim.pieces`)
 (S_T, S_H, S_T_END, S_AT_LIMIT, S_PHASE, S_LOAD, S_MACH, S_T_FILL, S_Q_INT_FI, S_T_FI,
  S_LOG_ERR_PREV, S_REJECTED, S_G_NEXT, S_G_TAU_PREV, S_G_E_PREV, S_G_TOTAL,
- S_G_DONE, S_PIECE, S_CELL_P, S_CELL_V, S_PIECE_LO, S_PIECE_HI,
- S_PIECE_K) = range(_o, _o + 23)
-_o += 23
+ S_G_DONE, S_PIECE, S_CELL_P, S_CELL_V, S_PIECE_K) = range(_o, _o + 21)
+_o += 21
 R0 = _o                  #: first result slot (results in RESULT_FIELDS order)
 (R_T_SI, R_T_FILL, R_T_FI, R_MACH_SI, R_V_SI, R_FP_MAX, R_T_FP_MAX, R_T_MACH15, R_FP_AVG,
  R_LOAD_ERROR_SQ, R_T_OVERLAP, R_MACH_FI, R_Q_FI, R_T_END, R_V_END, R_FPA_END, R_H_END,
@@ -64,11 +62,10 @@ C0 = _o                  #: first counter slot
 C_ACCEPTED, C_REJECTED, C_ROWS = range(_o, _o + N_COUNTS)
 _o += N_COUNTS
 # vectors (5,): state, step end state, error estimate, scratch, dense output, derivative
-# scratch, three for the initial step, the state where a step leaves its piece; then the
-# stages K_k at V_K + 5 k (the derivative at the time is the first stage, V_F, the last
-# stage the next step's first)
-V_Y, V_Y1, V_ERR, V_TMP, V_YS, V_DY, V_I0, V_I1, V_I2, V_YP = range(_o, _o + 50, 5)
-V_K = _o + 50
+# scratch, three for the initial step; then the stages K_k at V_K + 5 k (the derivative at
+# the time is the first stage, V_F, the last stage the next step's first)
+V_Y, V_Y1, V_ERR, V_TMP, V_YS, V_DY, V_I0, V_I1, V_I2 = range(_o, _o + 45, 5)
+V_K = _o + 45
 V_F = V_K
 N_WORK = V_K + 35
 

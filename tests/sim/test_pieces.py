@@ -9,7 +9,7 @@ from robustqual.models.aero import DragTable
 from robustqual.sim import slots as L
 from robustqual.sim.engine import StopCondition, simulate
 from robustqual.sim.physics import drag_coefficient, drag_on_piece
-from robustqual.sim.pieces import enter_neighbour, set_piece
+from robustqual.sim.pieces import bounds, enter_neighbour, set_piece
 from robustqual.sim.slots import merged_kinks
 from robustqual.sim.reference import mach_point, simulate_reference
 from robustqual.studies.scenarios import earth_test_inputs
@@ -41,8 +41,8 @@ def test_a_piece_is_the_table_inside_its_cell_and_its_straight_line_beyond(T):
     assert not drag_on_piece(4.5, T, L.T_CDP, i)[1]            # off the table, flagged
 
 
-def _piece(w):
-    return w[L.S_PIECE_LO], w[L.S_PIECE_HI]
+def _piece(w, T):
+    return bounds(int(w[L.S_PIECE_K]), T)
 
 
 def _cell_of(mach, T):
@@ -52,29 +52,29 @@ def _cell_of(mach, T):
 def _cell_on_piece(w, T):
     """Whether the parachute table's cell of the piece reaches inside the piece."""
     c_lo = T[L.T_CDP] + w[L.S_CELL_P] / T[L.T_CDP + 1]
-    lo, hi = _piece(w)
+    lo, hi = _piece(w, T)
     return c_lo < hi - 1e-9 and c_lo + 1.0 / T[L.T_CDP + 1] > lo + 1e-9
 
 
 def test_set_piece_and_its_neighbours(T):
     w = np.zeros(L.N_WORK)
     set_piece(w, 2.2, T)
-    assert w[L.S_PIECE] == 1.0 and _piece(w) == pytest.approx((2.0, 2.5))
+    assert w[L.S_PIECE] == 1.0 and _piece(w, T) == pytest.approx((2.0, 2.5))
     assert w[L.S_PIECE_K] == 4                 # 0.6, 1.2, 1.5 and 2.0 below it
     set_piece(w, 2.5, T)                      # a kink belongs to the piece above it,
-    assert _piece(w) == pytest.approx((2.5, 3.0))   # as its own cell does
+    assert _piece(w, T) == pytest.approx((2.5, 3.0))   # as its own cell does
     assert w[L.S_CELL_P] == _cell_of(2.5, T) and _cell_on_piece(w, T)
     set_piece(w, np.nextafter(2.5, 0.0), T)    # an ulp below the kink: the piece below,
-    assert _piece(w) == pytest.approx((2.0, 2.5))   # and a cell on its line
+    assert _piece(w, T) == pytest.approx((2.0, 2.5))   # and a cell on its line
     assert _cell_on_piece(w, T)
     enter_neighbour(w, False, T)
     enter_neighbour(w, False, T)
-    assert _piece(w) == pytest.approx((3.0, 3.5))
+    assert _piece(w, T) == pytest.approx((3.0, 3.5))
     enter_neighbour(w, False, T)              # the last kink: open above
-    assert _piece(w)[0] == pytest.approx(3.5) and _piece(w)[1] == np.inf
+    assert _piece(w, T)[0] == pytest.approx(3.5) and _piece(w, T)[1] == np.inf
     assert w[L.S_CELL_P] == _cell_of(3.505, T) and _cell_on_piece(w, T)
     set_piece(w, 0.3, T)           # well inside its piece: the cell of the Mach number
-    assert _piece(w)[0] == -np.inf and _piece(w)[1] == pytest.approx(0.6)
+    assert _piece(w, T)[0] == -np.inf and _piece(w, T)[1] == pytest.approx(0.6)
     assert w[L.S_CELL_P] == _cell_of(0.3, T)
 
 
@@ -143,7 +143,7 @@ def test_a_mach_an_ulp_below_a_kink_gets_a_cell_of_its_own_piece(earth_env):
     assert np.floor((mach - T[L.T_CDP]) * T[L.T_CDP + 1]) == 140     # the cell above
     w = np.zeros(L.N_WORK)
     set_piece(w, mach, T)
-    assert w[L.S_PIECE_LO] == -np.inf and w[L.S_PIECE_HI] == kink
+    assert _piece(w, T) == (-np.inf, kink)
     assert w[L.S_CELL_P] < 140 and _cell_on_piece(w, T)
     cd = drag_on_piece(1.0, T, L.T_CDP, int(w[L.S_CELL_P]))[0]
     assert cd == pytest.approx(0.6 + (0.5 - 0.6) / 1.4 * 0.9, abs=1e-12)   # the line below

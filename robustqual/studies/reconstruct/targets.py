@@ -34,7 +34,6 @@ __all__ = ["Cell", "paper_cells", "table4_design", "TOLERANCES", "judge_group",
 #: Target tolerance of each group of cells: relative (fraction) or percentage points.
 TOLERANCES = {"table2": 0.005, "table3_inflation_curve": 0.02, "table3_apparent_mass": 0.04,
               "table4": 3.0}
-#: The design variables of a Table 4 row, in the order of the optimizer.
 
 
 @dataclass(frozen=True)
