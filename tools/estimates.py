@@ -1,12 +1,15 @@
 """Each stage's estimate against its measured time, for campaign files run as the main job.
 
 Every campaign runs twice into a temporary folder with a fresh estimate cache: the first
-run's estimates come from the unit costs alone; the second's are corrected by the first
-run's measured times (:mod:`robustqual.runs.stage_times`), as a user's second run is.
-Prints one row per campaign and stage: both estimates, the measured time of the second run
-and the ratio estimate / measured::
+run's estimates come from the stages' planned work at this machine's rates, measured by that
+run's engine stage (:mod:`robustqual.runs.machine_rates`); the second's are corrected by
+the first run's measured times (:mod:`robustqual.runs.stage_times`), as a user's second run
+is.  Prints one row per campaign and stage: both estimates, the measured times and the
+ratios estimate / measured, and exits 1 when a ratio is outside ``1 / --factor`` to
+``--factor`` for a stage longer than ``--floor`` seconds::
 
     python tools/estimates.py campaigns/default.toml campaigns/uq_gamma_m30_fixed_3sigma.toml
+    python tools/estimates.py --threads 1 campaigns/default.toml     # a machine half as fast
 """
 from __future__ import annotations
 
@@ -21,9 +24,11 @@ from pathlib import Path
 PAIR = re.compile(r"([A-Za-z][\w' -]*?) ([\d.]+) s / ([\d.]+) s")
 
 
-def _run(campaign: Path, out: Path, cache: Path) -> dict:
+def _run(campaign: Path, out: Path, cache: Path, threads: int | None) -> dict:
     """``{stage: (estimated, measured)}`` [s] of one main job."""
     env = {**os.environ, "ROBUSTQUAL_CACHE_DIR": str(cache)}
+    if threads:
+        env["NUMBA_NUM_THREADS"] = str(threads)
     p = subprocess.run([sys.executable, "-m", "robustqual.cli.main", "run", str(campaign),
                         "--out", str(out), "--force", "--no-progress"], env=env,
                        capture_output=True, text=True, check=False)
@@ -37,22 +42,38 @@ def _run(campaign: Path, out: Path, cache: Path) -> dict:
             for m in PAIR.finditer(block)}
 
 
+def _ok(est: float, meas: float, factor: float, floor: float) -> bool:
+    return max(est, meas) < floor or (meas > 0 and 1 / factor <= est / meas <= factor)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("campaigns", nargs="+", type=Path)
+    ap.add_argument("--threads", type=int, default=None,
+                    help="the engine's threads (NUMBA_NUM_THREADS; default: all cores)")
+    ap.add_argument("--factor", type=float, default=1.5)
+    ap.add_argument("--floor", type=float, default=1.0,
+                    help="stages shorter than this in both estimate and measurement are not "
+                         "judged [s]")
     args = ap.parse_args(argv)
-    print(f"{'campaign':32s} {'stage':28s} {'first est.':>10s} {'second est.':>11s} "
-          f"{'measured':>9s} {'ratio':>6s}")
+    print(f"{'campaign':31s} {'stage':27s} {'1st est':>7s} {'1st':>6s} {'ratio':>5s} "
+          f"{'2nd est':>7s} {'2nd':>6s} {'ratio':>5s}")
+    bad = 0
     for c in args.campaigns:
         with tempfile.TemporaryDirectory() as d:
             d = Path(d)
-            first = _run(c, d / "run", d / "cache")
-            second = _run(c, d / "run", d / "cache")
-        for stage, (est, meas) in second.items():
-            f = first.get(stage, (float("nan"),))[0]
-            print(f"{c.name:32s} {stage:28s} {f:10.1f} {est:11.1f} {meas:9.1f} "
-                  f"{est / meas if meas else float('nan'):6.2f}")
-    return 0
+            first = _run(c, d / "run", d / "cache", args.threads)
+            second = _run(c, d / "run", d / "cache", args.threads)
+        for stage, (e2, m2) in second.items():
+            e1, m1 = first.get(stage, (float("nan"), float("nan")))
+            flags = "".join("" if _ok(e, m, args.factor, args.floor) else f" <- {k}"
+                            for k, e, m in (("1st", e1, m1), ("2nd", e2, m2)))
+            bad += bool(flags)
+            print(f"{c.stem[:31]:31s} {stage[:27]:27s} {e1:7.1f} {m1:6.1f} {e1 / m1:5.2f} "
+                  f"{e2:7.1f} {m2:6.1f} {e2 / m2:5.2f}{flags}")
+    print(f"{bad} stage(s) outside a factor {args.factor:g} (stages under {args.floor:g} s "
+          "not judged)")
+    return 1 if bad else 0
 
 
 if __name__ == "__main__":

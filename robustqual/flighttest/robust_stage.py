@@ -31,7 +31,8 @@ from ..uq.sampling import sample_unit
 from ..uq.sensitivity import pce_indices
 from ..uq.shapley import shapley_analyze, shapley_design
 from ..runs.budget import Estimate
-from .run_costs import TRAJECTORY, row_bytes
+from .run_costs import TRAJECTORY, current_rates, row_bytes
+from .stage_work import robust_work
 from ..runs.folders import FolderLock, claim_folder
 from ..runs.integrity import write_json_atomic
 from ..runs.inventory import check_campaign, commit_stage, ensure_manifest, stage_campaign
@@ -174,10 +175,12 @@ def robust_estimate(spec: RunSpec, rb: RobustSettings) -> Estimate:
             f"{rb.n_starts}, n_check = {rb.n_check}"
             + (f", model_objective = {rb.model_objective} over {models} models"
                if models > 1 else ""))
+    work = robust_work(opt_per * rb.n_samples, rb.n_global, rb.n_starts, per * checks,
+                       rb.model_objective == "worst_model")
     return Estimate("robust optimization", what,
                     opt_per * rb.n_samples * (n_global + local) + per * checks,
                     opt_per * rb.n_samples * n_global, TRAJECTORY, rb.n_samples + rb.n_check,
-                    row_bytes(d))
+                    row_bytes(d), work=work, rates=current_rates(), scope=spec.name)
 
 
 def _status(opt, in_sample, n) -> tuple[str, str]:

@@ -20,7 +20,8 @@ from ..uq.sensitivity import saltelli_design, saltelli_step
 from ..uq.sequential import SequentialState, start_sequential
 from ..uq.shapley import EXACT_MAX_D, ShapleyDesign, shapley_design
 from ..runs.budget import Estimate
-from .run_costs import TRAJECTORY, row_bytes
+from .run_costs import TRAJECTORY, current_rates, row_bytes
+from .stage_work import uncertainty_work
 from .dispersions import sensitivity_readings
 from .model_ensemble import EnsembleTest
 from .inputs import role_of
@@ -302,11 +303,12 @@ class RunSpec:
 
     def estimate(self, workers: int = 1) -> Estimate:
         """Memory and time of the run, before any sampling (:mod:`~.budget`)."""
-        return run_estimate(self.settings, len(self.dispersions), self.reference == "paired",
-                            self.sensitivity, workers,
-                            len(self.scale_factors) + len(sensitivity_readings(
-                                self.sigma_convention, bool(self.scale_factors))),
-                            self.n_models)
+        e = run_estimate(self.settings, len(self.dispersions), self.reference == "paired",
+                         self.sensitivity, workers,
+                         len(self.scale_factors) + len(sensitivity_readings(
+                             self.sigma_convention, bool(self.scale_factors))),
+                         self.n_models)
+        return replace(e, scope=self.name)
 
 
 def n_rows(s: RunSettings, d: int, sensitivity: str) -> int:
@@ -352,5 +354,11 @@ def run_estimate(s: RunSettings, d: int, paired: bool, sensitivity: str,
             + (f"; {models} models" if models > 1 else "") + ")")
     what += f" and [epistemic] scale_factors ({scales} scales)" if scales else ""
     batch = math.ceil(min(s.chunk_size, rows) * (models + share))
-    return Estimate("uncertainty run", what, per * (models * rows + extra) + 201,
-                    per * batch * max(1, workers), TRAJECTORY, rows, row_bytes(d) + 24 * scales)
+    flown = per * (models * rows + extra) + 201
+    calls = per * math.ceil(rows / max(1, s.chunk_size)) * (models + (scales > 1)) + 20
+    sobol_rows = 0 if sensitivity != "sobol" else (
+        s.n * saltelli_step(d, s.second_order) if s.method == "saltelli" else rows)
+    return Estimate("uncertainty run", what, flown, per * batch * max(1, workers), TRAJECTORY,
+                    rows, row_bytes(d) + 24 * scales,
+                    work=uncertainty_work(flown, calls, sobol_rows, models),
+                    rates=current_rates())

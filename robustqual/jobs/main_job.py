@@ -36,7 +36,9 @@ from pathlib import Path
 from ..campaign.resolve import (check_uncertainty, correlation_sources, model_sets_of,
                                 needs_av4_calibration, resolve_run_spec)
 from ..campaign.sections import Campaign
-from ..flighttest.run_costs import TRAJECTORY
+from ..flighttest.run_costs import TRAJECTORY, current_rates, ensure_rates
+from ..flighttest.stage_work import (backtest_work, calibration_work, engine_work,
+                                     report_work, typical_pages)
 from ..runs.budget import Estimate
 from ..runs.executors import WORKER_TIMEOUT_S
 from ..runs.folders import FolderLock, claim_folder
@@ -60,7 +62,7 @@ from .stage_clock import StageClock
 from .riskmap import RISKMAP_OUTPUTS, riskmap_estimate, run_riskmap
 from ..report import write_report
 
-__all__ = ["RunFailed", "RunInterrupted", "MainJobResult", "default_out", "engine_ready",
+__all__ = ["STAGES", "RunFailed", "RunInterrupted", "MainJobResult", "default_out", "engine_ready",
            "uncertainty_spec", "backtest_stage", "decision_stage", "design_stage",
            "preflight", "run_main_job",
            "run_robust_job", "run_riskmap_job"]
@@ -100,6 +102,11 @@ class MainJobResult:
     riskmap: dict | None = None
 
 
+#: The main job's stages, in the order they run (each estimated before the job starts).
+STAGES = ("engine", "deterministic optimization", "constants' calibration", "uncertainty run",
+          "AV-4 backtest", "robust optimization", "risk map", "report")
+
+
 def default_out(c: Campaign) -> Path:
     """The default output folder of a campaign, ``out/<campaign name>``."""
     return Path("out") / c.name
@@ -111,10 +118,12 @@ def _quiet(message: str):
 
 def engine_ready(say=_quiet) -> None:
     """Make the compiled engine ready; on a first run (an empty numba cache) it compiles,
-    and ``say`` tells so first ("compiling the engine (first run only, ~30 s)")."""
+    and ``say`` tells so first ("compiling the engine (first run only, ~40 s)"); then this
+    machine's rates for the estimates are measured, once (:func:`ensure_rates`)."""
     from ..sim.warmup import warm_up
 
     warm_up(say)
+    ensure_rates(say)
 
 
 def constants_posterior(c: Campaign, model_set: str):
@@ -196,34 +205,66 @@ def _estimates(c: Campaign, names, executor, workers) -> list:
         run = replace(run, why=f"of which {extra:,} rows are Shapley effects, switched on by "
                       f"the correlated inputs ({'; '.join(sources)}); [uncertainty] "
                       "sensitivity = 'none' turns them off")
-    out = [run]
+    out = [engine_estimate(), run]
     if not c.has("design") and c.has("optimize"):
-        out.insert(0, optimize_estimate(c, 1))
-    if needs_av4_calibration(c) and c.calibration.evidence == "av4":
+        out.insert(1, optimize_estimate(c, 1))
+    if needs_av4_calibration(c):
         out.append(calibration_estimate(c))
     if c.uncertainty.dispersions == "av4":
         out.append(backtest_estimate(c))
     if c.has("riskmap"):
         out.append(riskmap_estimate(c))
-    return out
+    return sorted((replace(e, scope=c.name) for e in out), key=lambda e: STAGES.index(e.what))
+
+
+def engine_estimate() -> Estimate:
+    """Loading the compiled engine, or compiling it on a first run (numba's cache empty),
+    and measuring this machine's rates when they are not cached yet."""
+    from ..sim.warmup import is_compiled
+
+    rates = current_rates()
+    compiled = is_compiled()
+    return Estimate("engine", "numba's cache is warm" if compiled else
+                    "numba's cache is empty: compiled first",
+                    0, 0, TRAJECTORY, work=engine_work(compiled, rates.measured),
+                    rates=rates)
 
 
 def calibration_estimate(c: Campaign) -> Estimate:
-    """The constants' AV-4 calibration: every nuisance draw at every node of each model's
-    constant, per model set."""
-    k = c.calibration
-    models = len(set(c.earth.load_models) | set(c.epistemic.load_models)
-                 | {c.uncertainty.load_model})
-    n = k.n_nuisance * k.n_nodes * models * len(model_sets_of(c))
-    return Estimate("AV-4 calibration", f"[calibration] n_nuisance = {k.n_nuisance}, "
-                    f"n_nodes = {k.n_nodes}", n, k.n_nuisance * k.n_nodes, TRAJECTORY)
+    """The constants' calibration: one posterior per (model set, load model), on the
+    flights or on AV-4 (every nuisance draw at every node), and the stacking weights'
+    leave-one-flight-out fits when the ensemble is weighted by the flights."""
+    k, e = c.calibration, c.epistemic
+    models = len(dict.fromkeys([c.uncertainty.load_model, *e.load_models]))
+    if k.evidence == "av4":
+        models = len(set(c.earth.load_models) | set(e.load_models)
+                     | {c.uncertainty.load_model})
+    posteriors = models * len(model_sets_of(c))
+    pairs = e.pairs(c.campaign.model_set, c.uncertainty.load_model)
+    stacking = len(pairs) > 1 and not e.weights and e.weighting == "flights"
+    n = k.n_nuisance * k.n_nodes * posteriors if k.evidence == "av4" else \
+        posteriors * 25088 + stacking * 81536
+    return Estimate("constants' calibration", f"[calibration] evidence = {k.evidence}, "
+                    f"{posteriors} posterior{'s' * (posteriors > 1)}"
+                    + (", stacking weights" if stacking else ""), n,
+                    k.n_nuisance * k.n_nodes, TRAJECTORY,
+                    work=calibration_work(posteriors, stacking), rates=current_rates())
 
 
 def backtest_estimate(c: Campaign) -> Estimate:
     """The AV-4 backtest: its samples under each paper load model, and the variance
-    shares' runs (one per role, about four)."""
+    shares' runs (one per role)."""
     n = c.backtest.n
-    return Estimate("AV-4 backtest", f"[backtest] n = {n}", n * 2 * 5, n, TRAJECTORY)
+    return Estimate("AV-4 backtest", f"[backtest] n = {n}", n * 2 * 5, n, TRAJECTORY,
+                    work=backtest_work(n), rates=current_rates())
+
+
+def report_estimate(c: Campaign) -> Estimate:
+    """The report's pages, each drawn and written."""
+    pages = typical_pages(c.uncertainty.dispersions == "av4", c.has("robust"),
+                          c.has("riskmap"))
+    return Estimate("report", f"{pages} pages", 0, 0, TRAJECTORY, work=report_work(pages),
+                    rates=current_rates())
 
 
 def preflight(c: Campaign, executor: str = "serial", workers: int = 2, say=_quiet,
@@ -231,8 +272,8 @@ def preflight(c: Campaign, executor: str = "serial", workers: int = 2, say=_quie
     """The campaign's checks that need no simulation, and every stage's estimate, each
     checked against its bound; returns the estimates.
 
-    ``every`` prints the uncertainty run's estimate too (the run prints its own when it
-    starts).
+    ``every`` prints the uncertainty run's and the engine's estimates too (the run prints
+    its own when it starts, the engine says when it compiles).
 
     Raises
     ------
@@ -242,7 +283,7 @@ def preflight(c: Campaign, executor: str = "serial", workers: int = 2, say=_quie
     names = check_uncertainty(c)
     ests = _estimates(c, names, executor, workers)
     for est in ests:
-        if every or est.what != "uncertainty run":
+        if every or est.what not in ("uncertainty run", "engine"):
             say(est.line())
         est.check(c.file)
     return ests
@@ -281,6 +322,11 @@ def run_main_job(c: Campaign, out: Path | None = None, *, executor: str = "seria
         claim_folder(out, "run", force=force, resume=resume, can_resume=True, say=say)
         with clock.stage("engine", quiet_start=True):
             engine_ready(say)
+        if not clock.estimates["engine"].rates.measured:   # now they are: estimate again
+            clock.expect([e for e in _estimates(c, check_uncertainty(c), executor, workers)
+                          if e.what != "engine"])
+        if report:
+            clock.expect([replace(report_estimate(c), scope=c.name)])
         if not c.has("design") and c.has("optimize"):
             with clock.stage("deterministic optimization", quiet_start=True):
                 c = design_stage(c, say)

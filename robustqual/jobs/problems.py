@@ -5,7 +5,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..campaign.sections import Campaign
-from ..flighttest.run_costs import TRAJECTORY
+from ..flighttest.run_costs import TRAJECTORY, current_rates
+from ..flighttest.stage_work import optimizer_work
 from ..runs.budget import Estimate
 from ..runs.folders import FolderLock, claim_folder
 from ..studies.earth_problem import EarthTestProblem, TestDesign, mars_target
@@ -54,7 +55,10 @@ def optimize_estimate(c: Campaign, n_models: int, what="deterministic optimizati
     per_run = n_global + (o["n_starts"] + 1) * min(o["maxiter"], 40) * 4
     return Estimate(what, f"[optimize] n_global = {o['n_global']}, n_starts = "
                     f"{o['n_starts']}, maxiter = {o['maxiter']}",
-                    n_models * n_runs * per_run + 20 * n_models, n_global, TRAJECTORY)
+                    n_models * n_runs * per_run + 20 * n_models, n_global, TRAJECTORY,
+                    work=optimizer_work(o["n_global"], o["n_starts"], n_models * n_runs,
+                                        c.campaign.model_set),
+                    rates=current_rates())
 
 
 def optimizer_options(c: Campaign) -> dict:

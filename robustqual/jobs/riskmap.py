@@ -38,7 +38,8 @@ import numpy as np
 import pandas as pd
 
 from ..campaign.sections import Campaign, RiskMapSection
-from ..flighttest.run_costs import TRAJECTORY
+from ..flighttest.run_costs import TRAJECTORY, current_rates
+from ..flighttest.stage_work import riskmap_work
 from ..flighttest.spec import RunSpec
 from ..report.riskmap_pages import draw_risk_band, draw_risk_grid
 from ..runs.budget import Estimate
@@ -181,7 +182,9 @@ def riskmap_estimate(c: Campaign) -> Estimate:
     return Estimate("risk map", f"[riskmap] n_fpa = {rm.n_fpa}, n_altitude = "
                     f"{rm.n_altitude}, n_samples = {rm.n_samples}, n_masses = {rm.n_masses}",
                     flown, max(min(rm.chunk_size, designs * rm.n_samples), opt.batch),
-                    TRAJECTORY, designs + rm.n_masses, _DESIGN_BYTES)
+                    TRAJECTORY, designs + rm.n_masses, _DESIGN_BYTES,
+                    work=riskmap_work(designs, rm.n_samples, rm.n_masses, opt.work),
+                    rates=current_rates())
 
 
 def run_riskmap(c: Campaign, spec: RunSpec, out, *, progress: bool = False,

@@ -54,7 +54,7 @@ class StageClock:
         text = "estimated against measured: " + ", ".join(
             f"{k} {e.seconds:.1f} s / {t:.1f} s" for k, e, t in pairs)
         for k, e, t in pairs:
-            record_stage(k, e.planned_seconds, t)
+            record_stage(k, e.planned_seconds, t, e.size)
         return textwrap.fill(text, 100, subsequent_indent="  ")
 
     @contextmanager

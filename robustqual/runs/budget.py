@@ -3,8 +3,11 @@
 A job's size is checked against the machine before a single row is evaluated: the
 estimate (evaluations, the largest batch, memory, serial time) is printed, and a job that
 cannot fit in memory, or would run for days, is refused with a message naming the keys
-that set its size.  What one evaluation costs is the caller's :class:`UnitCost` (the
-flight test's is :data:`robustqual.flighttest.run_costs.TRAJECTORY`).
+that set its size.  The bound is the evaluations at the caller's :class:`UnitCost` (the
+flight test's is :data:`robustqual.flighttest.run_costs.TRAJECTORY`); the expected time is
+the stage's planned :class:`~robustqual.runs.machine_rates.Work` at this machine's measured
+:class:`~robustqual.runs.machine_rates.Rates`, corrected by the stage's earlier measured
+times (:mod:`robustqual.runs.stage_times`).
 """
 from __future__ import annotations
 
@@ -12,6 +15,7 @@ import os
 import textwrap
 from dataclasses import dataclass
 
+from .machine_rates import Rates, Work
 from .stage_times import stage_factor
 
 __all__ = ["MAX_HOURS", "MEMORY_SHARE", "BudgetError", "UnitCost", "Estimate",
@@ -87,6 +91,9 @@ class Estimate:
     rows_kept : result rows held in memory at once
     row_bytes : memory per kept row [B]
     why : extra work a setting switched on, with its reason (printed under the line)
+    work : the work the stage is expected to do (None: the evaluations at the unit cost)
+    rates : this machine's rates for ``work``
+    scope : what else tells this stage's runs apart in the estimates' cache (the campaign)
     """
 
     what: str
@@ -97,6 +104,15 @@ class Estimate:
     rows_kept: int = 0
     row_bytes: int = 0
     why: str = ""
+    work: Work | None = None
+    rates: Rates | None = None
+    scope: str = ""
+
+    @property
+    def size(self) -> str:
+        """The key of this stage's measured times (:mod:`~robustqual.runs.stage_times`):
+        its scope and the keys that set its size."""
+        return f"{self.scope}: {self.fields}" if self.scope else self.fields
 
     @property
     def memory(self) -> int:
@@ -104,24 +120,44 @@ class Estimate:
         return self.rows_kept * self.row_bytes + self.batch * self.cost.bytes
 
     @property
-    def planned_seconds(self) -> float:
-        """Serial time from the unit cost alone [s]."""
+    def bound_seconds(self) -> float:
+        """Serial time of every evaluation at the unit cost: the bound a job is refused by
+        [s]."""
         return self.evaluations * self.cost.seconds
+
+    @property
+    def planned_seconds(self) -> float:
+        """Time of the planned work at this machine's rates [s] (the bound without a
+        work plan)."""
+        if self.work is not None and self.rates is not None:
+            return self.rates.seconds(self.work)
+        return self.bound_seconds
 
     @property
     def seconds(self) -> float:
         """Expected time [s]: the planned time corrected by this stage's measured times on
         this machine (:mod:`robustqual.runs.stage_times`)."""
-        return self.planned_seconds * stage_factor(self.what)[0]
+        return self.planned_seconds * stage_factor(self.what, self.size)[0]
+
+    def _basis(self, runs: int) -> str:
+        if runs:
+            return f"corrected by {runs} earlier run{'s' * (runs > 1)}"
+        if self.work is None or self.rates is None:
+            return "serial"
+        return ("at this machine's measured rates" if self.rates.measured
+                else "at the development machine's rates (this one's not measured yet)")
 
     def line(self) -> str:
         """Printable text: evaluations, batch, memory, time; then why, if it says."""
         n = self.cost.noun
-        factor, runs = stage_factor(self.what)
-        how = f"from {runs} earlier run{'s' * (runs > 1)}" if runs else "serial"
-        head = (f"estimate for the {self.what}: {self.evaluations:,} {n}, batch up to "
-                f"{self.batch:,}, {_size(self.memory)}, "
-                f"{_duration(self.planned_seconds * factor)} {how}")
+        factor, runs = stage_factor(self.what, self.size)
+        if not self.evaluations:
+            return textwrap.fill(f"estimate for the {self.what} ({self.fields}): about "
+                                 f"{_duration(self.planned_seconds * factor)} "
+                                 f"{self._basis(runs)}", 100, subsequent_indent="  ")
+        head = (f"estimate for the {self.what}: {self.evaluations:,} {n} at most, batch up "
+                f"to {self.batch:,}, {_size(self.memory)}, about "
+                f"{_duration(self.planned_seconds * factor)} {self._basis(runs)}")
         head = textwrap.fill(head, 100, subsequent_indent="  ", break_on_hyphens=False)
         if not self.why:
             return head
@@ -150,8 +186,8 @@ class Estimate:
                               f"{_size(self.memory)} of memory ({self.evaluations:,} "
                               f"{self.cost.noun}, largest batch {self.batch:,}); "
                               f"{_size(avail)} is available: reduce it")
-        if self.seconds > MAX_HOURS * 3600:
-            raise BudgetError(f"{pre}{self.fields}: the {self.what} would run about "
-                              f"{_duration(self.seconds)} serial ({self.evaluations:,} "
+        if self.bound_seconds > MAX_HOURS * 3600:
+            raise BudgetError(f"{pre}{self.fields}: the {self.what} could run up to "
+                              f"{_duration(self.bound_seconds)} serial ({self.evaluations:,} "
                               f"{self.cost.noun} at {self.cost.seconds:g} s each), above the "
                               f"{MAX_HOURS:g} h limit: reduce it or split the campaign")

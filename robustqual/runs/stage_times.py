@@ -1,11 +1,13 @@
 """Estimates that learn from this machine: each stage's measured time against its planned
 one, kept in a small cache, corrects the next estimate of that stage.
 
-A stage's planned time is its evaluations times the unit cost (:mod:`robustqual.runs.budget`),
-a constant measured once on the development machine; the real time depends on the machine,
-the batch sizes and, for an optimizer, on how many of its planned evaluations it needs.  After
-each stage the job records ``measured / planned``; the next estimate of that stage is the
-planned time times the median of the last :data:`KEEP` ratios.  The cache lives in
+A stage's planned time is its work at this machine's measured rates
+(:mod:`robustqual.runs.machine_rates`); what the plan cannot know -- how many iterates an
+optimizer takes, how the machine's load varies -- the measured times can.  After each stage
+the job records ``measured / planned`` under the stage and its size (the keys that set it,
+``[robust] n_samples = 1000, ...``); the next estimate of that stage is the planned time times
+the median of the last :data:`KEEP` ratios of the same stage and size, or, for a size not run
+before, of every size of that stage.  The cache lives in
 ``$ROBUSTQUAL_CACHE_DIR`` (default ``~/.cache/robustqual``); it is only ever a correction, so
 a missing or damaged file means no correction, never an error.
 """
@@ -22,11 +24,14 @@ __all__ = ["CACHE_ENV", "KEEP", "cache_file", "stage_factor", "record_stage"]
 CACHE_ENV = "ROBUSTQUAL_CACHE_DIR"
 #: Ratios kept per stage (the median of these is the correction).
 KEEP = 7
-_FILE = "stage_times.json"
+#: The ratios are against the work-based plan (:mod:`~robustqual.runs.machine_rates`); an
+#: older ``stage_times.json`` held ratios against a plan of constant per-trajectory cost and
+#: is not read.
+_FILE = "stage_ratios.json"
 
 
 def cache_file() -> Path:
-    """The cache file: ``$ROBUSTQUAL_CACHE_DIR/stage_times.json``, else under
+    """The cache file: ``$ROBUSTQUAL_CACHE_DIR/stage_ratios.json``, else under
     ``$XDG_CACHE_HOME`` or ``~/.cache``."""
     d = os.environ.get(CACHE_ENV)
     if not d:
@@ -46,23 +51,39 @@ def _load() -> dict:
             for k, v in data.items() if isinstance(v, list)}
 
 
-def stage_factor(what: str) -> tuple[float, int]:
-    """``(measured / planned, runs)`` of a stage: the median of its recorded ratios, and
-    how many there are (``(1.0, 0)`` without any)."""
-    r = sorted(_load().get(what, []))
-    if not r:
-        return 1.0, 0
+def _median(r: list) -> float:
+    r = sorted(r)
     m = len(r) // 2
-    return (r[m] if len(r) % 2 else 0.5 * (r[m - 1] + r[m])), len(r)
+    return r[m] if len(r) % 2 else 0.5 * (r[m - 1] + r[m])
 
 
-def record_stage(what: str, planned_s: float, measured_s: float) -> None:
-    """Keep ``measured_s / planned_s`` [s / s] for the stage ``what`` (quietly nothing when
-    either is not a positive number or the cache cannot be written)."""
+def _sized(what: str, size: str) -> str:
+    return f"{what} | {size}"
+
+
+def stage_factor(what: str, size: str = "") -> tuple[float, int]:
+    """``(measured / planned, runs)`` of a stage: the median of the recorded ratios of the
+    same ``size``, else of every size of the stage, and how many there are (``(1.0, 0)``
+    without any)."""
+    data = _load()
+    same = data.get(_sized(what, size), []) if size else []
+    if same:
+        return _median(same), len(same)
+    every = [x for k, v in data.items() if k == what or k.startswith(what + " | ")
+             for x in v]
+    if not every:
+        return 1.0, 0
+    return _median(every), len(every)
+
+
+def record_stage(what: str, planned_s: float, measured_s: float, size: str = "") -> None:
+    """Keep ``measured_s / planned_s`` [s / s] for the stage ``what`` of ``size`` (quietly
+    nothing when either is not a positive number or the cache cannot be written)."""
     if not (planned_s > 0 and measured_s > 0 and math.isfinite(planned_s / measured_s)):
         return
     data = _load()
-    data[what] = (data.get(what, []) + [measured_s / planned_s])[-KEEP:]
+    key = _sized(what, size) if size else what
+    data[key] = (data.get(key, []) + [measured_s / planned_s])[-KEEP:]
     f = cache_file()
     try:
         f.parent.mkdir(parents=True, exist_ok=True)

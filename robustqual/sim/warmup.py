@@ -26,8 +26,8 @@ from .kernel import launch, run_batch
 __all__ = ["is_compiled", "warm_up", "COLD_COMPILE_S", "HEARTBEAT_S"]
 
 #: Typical cold compile time of the engine on the 2-core development machine (``robustqual
-#: bench`` measures it, cold and warm). [s]
-COLD_COMPILE_S = 30
+#: bench`` measures it, cold and warm; 38 s on a fresh clone). [s]
+COLD_COMPILE_S = 40
 #: Seconds between the lines that say a cold compile is still going. [s]
 HEARTBEAT_S = 5.0
 
@@ -71,7 +71,7 @@ def warm_up(progress=None) -> float:
     ----------
     progress : callable, optional
         ``progress(message)`` is called before a cold compile, with the expected time
-        ("compiling the engine (first run only, ~30 s)"), then every
+        ("compiling the engine (first run only, ~40 s)"), then every
         :data:`HEARTBEAT_S` seconds while it lasts, and once when it is done.
     """
     t0 = time.perf_counter()

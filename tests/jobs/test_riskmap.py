@@ -171,7 +171,7 @@ def test_replicated_qmc_samples_give_student_t_intervals(tmp_path):
     # 4 million designs x 1,000 samples: the estimate refuses it before any work
     (DISPERSED.replace("n_fpa = 5", "n_fpa = 2000").replace("n_altitude = 5", "n_altitude = 2000")
      .replace("n_samples = 48", "n_samples = 1000"), "[riskmap] n_fpa = 2000, n_altitude = "
-     "2000, n_samples = 1000, n_masses = 8: the risk map would run about"),
+     "2000, n_samples = 1000, n_masses = 8: the risk map could run up to"),
 ])
 def test_bad_riskmap_values_exit_2_naming_the_field(tmp_path, capsys, text, msg):
     f = tmp_path / "bad.toml"
