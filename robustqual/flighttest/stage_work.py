@@ -10,8 +10,9 @@ Where a count cannot be known before the stage runs -- how many iterates SLSQP t
 typical count stands in, and the stage's bound (every local run at its iteration limit)
 stays what a job is refused by.  The typical counts and the host coefficients are
 measurements of the shipped campaigns on the development machine, kept with their
-provenance in ``robustqual/data/stage_costs.toml``; ``python tools/estimates.py --fit``
-measures them again and prints each campaign's estimate with that campaign left out.
+provenance in ``robustqual/data/stage_costs.toml``; ``python tools/stage_costs.py`` measures
+them again beside the planned figures, ``python tools/estimates.py`` judges the estimates
+against the measured times.
 """
 from __future__ import annotations
 
