@@ -89,13 +89,15 @@ def uncertainty_work(trajectories: int, calls: int, sobol_rows: int, models: int
                            models=models))
 
 
-def backtest_work(n: int, models: int = 2) -> Work:
+def backtest_work(n: int, targeting_model: bool, models: int = 2) -> Work:
     """The AV-4 backtest: ``n`` samples per load model and the variance shares' runs (one
-    per role, ``max(256, n // 8)`` samples each)."""
+    per role, ``max(256, n // 8)`` samples each); with ``targeting_model`` the targeting
+    model is fitted again without AV-4."""
     t = stage_costs()["typical"]
     per_model = n + t["backtest_roles"] * max(256, n // 8)
     return Work(steps=_steps("backtest", models * per_model + 2), calls=models * 10,
-                host=_host("AV-4 backtest", samples=n / 1e4))
+                host=_host("AV-4 backtest", samples=n / 1e4,
+                           targeting=float(targeting_model)))
 
 
 def robust_work(rows_per_point: int, n_global: int, n_starts: int, check_trajectories: int,

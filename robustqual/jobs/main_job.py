@@ -256,7 +256,8 @@ def backtest_estimate(c: Campaign) -> Estimate:
     shares' runs (one per role)."""
     n = c.backtest.n
     return Estimate("AV-4 backtest", f"[backtest] n = {n}", n * 2 * 5, n, TRAJECTORY,
-                    work=backtest_work(n), rates=current_rates())
+                    work=backtest_work(n, c.uncertainty.sigma_convention == "targeting_model"),
+                    rates=current_rates())
 
 
 def report_estimate(c: Campaign) -> Estimate:

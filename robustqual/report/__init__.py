@@ -56,7 +56,7 @@ def _write_pdf(run: RunFolder, path: Path, progress=None) -> None:
     with PdfPages(path) as pdf:
         for k, fig in enumerate(figs):
             fig.text(0.95, 0.015, f"page {k + 1} of {len(figs)}", fontsize=8, ha="right")
-            titles.append(fig._suptitle.get_text() if fig._suptitle else f"page {k + 1}")
+            titles.append(fig.get_suptitle() or f"page {k + 1}")
             pdf.savefig(fig)
             plt.close(fig)
     _outline(path, titles)

@@ -28,14 +28,21 @@ def _overlap(a, b, tol=TOL_PX) -> bool:
 
 
 def _undrawn_tick_labels(fig) -> set:
-    """Tick labels matplotlib keeps but does not draw (their ticks are outside the view)."""
+    """Tick labels matplotlib keeps but does not draw: their ticks lie outside the view
+    interval (compared in the axis's own scale, linear or log, with a relative slack)."""
     out = set()
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
-            drawn = {id(t) for t in axis._update_ticks()}
-            for t in axis.get_major_ticks() + axis.get_minor_ticks():
-                if id(t) not in drawn:
-                    out |= {id(t.label1), id(t.label2)}
+            scale = axis.get_transform()
+            lo, hi = sorted(scale.transform(np.asarray(axis.get_view_interval(), float)))
+            slack = 1e-9 * max(abs(hi - lo), 1e-300)
+            for ticks, locs in ((axis.majorTicks, axis.get_majorticklocs()),
+                                (axis.minorTicks, axis.get_minorticklocs())):
+                for k, t in enumerate(ticks):     # ticks past the locator's are spares
+                    loc = float(scale.transform(np.array([t.get_loc()], float))[0]) \
+                        if k < len(locs) else np.nan
+                    if not lo - slack <= loc <= hi + slack:
+                        out |= {id(t.label1), id(t.label2)}
     return out
 
 
@@ -119,7 +126,9 @@ def layout_problems(fig) -> list[str]:
     for t, box in texts:
         if not _inside(box, page):
             out.append(f"text {t.get_text()[:40]!r} leaves the page")
-    free = [(t, b) for t, b in texts if t in fig.texts or t is fig._suptitle]
+    title = fig.get_suptitle()
+    free = [(t, b) for t, b in texts if t in fig.texts
+            or (title and t.get_text() == title and t.axes is None and t not in fig.texts)]
     for i, (a, ba) in enumerate(free):              # the page's own texts (caption, notes)
         for b, bb in free[i + 1:]:
             if _overlap(ba, bb):

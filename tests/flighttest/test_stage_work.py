@@ -55,10 +55,13 @@ def test_the_uncertainty_runs_fits_stop_growing_at_4000_rows():
 
 def test_the_backtest_flies_its_samples_and_the_shares_runs():
     c = sw.stage_costs()
-    w = sw.backtest_work(20_000)
+    w = sw.backtest_work(20_000, targeting_model=False)
     per_model = 20_000 + c["typical"]["backtest_roles"] * 2500
     assert w.steps == pytest.approx(c["steps_per_trajectory"]["backtest"] * (2 * per_model + 2))
-    small = sw.backtest_work(800)                             # the shares' runs: >= 256 each
+    refit = sw.backtest_work(20_000, targeting_model=True)    # the targeting refit: host only
+    assert refit.steps == w.steps and refit.host == pytest.approx(
+        w.host + c["host"]["AV-4 backtest"]["targeting"])
+    small = sw.backtest_work(800, False)                      # the shares' runs: >= 256 each
     assert small.steps == pytest.approx(c["steps_per_trajectory"]["backtest"]
                                         * (2 * (800 + c["typical"]["backtest_roles"] * 256) + 2))
 
