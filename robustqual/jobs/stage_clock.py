@@ -26,8 +26,9 @@ class StageClock:
         ``{stage: seconds}`` of the stages finished, in order. [s]
     """
 
-    #: Longest silence inside a stage before the clock says it goes on. [s]
-    HEARTBEAT_S = 5.0
+    #: Longest silence inside a stage before the clock says it goes on (4 s: with its 0.2 s
+    #: poll, no stretch of a run is silent for 5 s). [s]
+    HEARTBEAT_S = 4.0
 
     def __init__(self, say):
         self._say = say

@@ -29,7 +29,7 @@ __all__ = ["is_compiled", "warm_up", "COLD_COMPILE_S", "HEARTBEAT_S"]
 #: bench`` measures it, cold and warm; 38 s on a fresh clone). [s]
 COLD_COMPILE_S = 40
 #: Seconds between the lines that say a cold compile is still going. [s]
-HEARTBEAT_S = 5.0
+HEARTBEAT_S = 4.0
 
 
 def _sample_args(n=2):
