@@ -72,7 +72,8 @@ def earth_robust_problem(spec, rb, bounds: dict):
     prob = EarthRobustProblem(test, test.space.transform(U),
                               {k: tuple(v) for k, v in bounds.items()}, rb.formulation,
                               band=spec.settings.band_pct, smoothing=rb.smoothing_pct, k=rb.k,
-                              chance={DT_MACH15: rb.p_max_dt_mach15})
+                              chance={DT_MACH15: rb.p_max_dt_mach15},
+                              failed=spec.settings.failed_samples)
     return test, prob
 
 

@@ -51,7 +51,7 @@ class RobustProblem:
     responses : callable
         ``responses(designs (k, p)) -> dict`` of arrays (k, n) over the common samples,
         one per name of ``names`` and, for ``mean_std``, :data:`ERROR_KEY` (any
-        nonnegative measure); NaN marks a failed sample (counted as a miss).
+        nonnegative measure); NaN marks a failed sample (see ``failed``).
     bounds : sequence of (lo, hi)
     names : sequence of str
         The responses judged against the band; the first is the primary one.
@@ -68,12 +68,19 @@ class RobustProblem:
         ``{response: p_max}`` chance constraints (``min_p_peak``).
     mean_within : sequence of str
         Responses whose mean must lie within ±band (``mean_std``).
+    failed : {"miss", "exclude"}
+        A failed sample of a design counts as a miss of every response (``miss``), or the
+        design's probabilities are over its samples that did not fail (``exclude``), as
+        ``[uncertainty] failed_samples`` says for the run's own tables.
     """
 
     def __init__(self, responses, bounds, names, formulation="max_p_all", band=10.0,
-                 smoothing=1.0, k=1.0, chance=None, mean_within=()):
+                 smoothing=1.0, k=1.0, chance=None, mean_within=(), failed="miss"):
         if formulation not in FORMULATIONS:
             raise ValueError(f"formulation {formulation!r}: expected one of {FORMULATIONS}")
+        if failed not in ("miss", "exclude"):
+            raise ValueError(f"failed samples {failed!r}: expected 'miss' or 'exclude'")
+        self.failed = failed
         self.names = tuple(names)
         unknown = [r for r in [*(chance or {}), *mean_within] if r not in self.names]
         if not self.names or unknown:
@@ -84,16 +91,35 @@ class RobustProblem:
         self.chance = dict(chance or {})
         self.mean_within = tuple(mean_within)
 
+    def _ok(self, R):
+        """Which samples of each design did not fail (k, n)."""
+        return np.all([np.isfinite(R[r]) for r in self.names], axis=0)
+
+    def _mean(self, x, ok):
+        """Each design's mean of ``x`` (k, n) over its samples: all of them (``x`` is zero
+        where its response failed) or, with ``failed = "exclude"``, those that did not fail
+        (NaN when every one failed)."""
+        if self.failed == "miss":
+            return np.mean(x, axis=1)
+        n = np.sum(ok, axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(n > 0, np.sum(np.where(ok, x, 0.0), axis=1) / n, np.nan)
+
+    def _search_mean(self, x, ok):
+        """:meth:`_mean` for the search: a design whose every sample failed is within with
+        probability 0 (the worst), so the optimizer never meets a NaN."""
+        return np.nan_to_num(self._mean(x, ok), nan=0.0)
+
     def counted(self, R) -> dict:
         """Counted (unsmoothed) probabilities per design from response arrays."""
         out = {}
-        ok = np.all([np.isfinite(R[r]) for r in self.names], axis=0)
+        ok = self._ok(R)
         within = ok.copy()
         for r in self.names:
             w = np.abs(np.nan_to_num(R[r], nan=np.inf)) <= self.band
-            out[f"p_out_{r}"] = 1.0 - np.mean(w & ok, axis=1)
+            out[f"p_out_{r}"] = 1.0 - self._mean(w & ok, ok)
             within &= w
-        out["p_all_within"] = np.mean(within, axis=1)
+        out["p_all_within"] = self._mean(within, ok)
         out["n_failed"] = np.sum(~ok, axis=1)
         return out
 
@@ -103,17 +129,17 @@ class RobustProblem:
                 for r in self.names}
 
     def _max_p_all(self, R):
-        w = self._terms(R)
+        w, ok = self._terms(R), self._ok(R)
         prod = w[self.names[0]]
         for r in self.names[1:]:
             prod = prod * w[r]
-        p = np.mean(prod, axis=1)
+        p = self._search_mean(prod, ok)
         return -p, np.zeros((len(p), 0)), np.zeros((len(p), 0))
 
     def _min_p_peak(self, R):
-        w = self._terms(R)
-        f = 1.0 - np.mean(w[self.names[0]], axis=1)
-        ineq = np.column_stack([c - (1.0 - np.mean(w[r], axis=1))
+        w, ok = self._terms(R), self._ok(R)
+        f = 1.0 - self._search_mean(w[self.names[0]], ok)
+        ineq = np.column_stack([c - (1.0 - self._search_mean(w[r], ok))
                                 for r, c in self.chance.items()]) if self.chance else \
             np.zeros((len(f), 0))
         return f, np.zeros((len(f), 0)), ineq

@@ -142,3 +142,30 @@ def test_smooth_indicator_values():
     r = np.array([0.0, 1.0, 2.5])
     ref = 1 / (1 + np.exp(-(2.0 - np.sqrt(r**2 + 0.25)) / 0.5))
     np.testing.assert_allclose(smooth_within(r, 2.0, 0.5), ref, rtol=1e-12)
+
+
+def test_excluded_failures_leave_the_counted_and_smoothed_probabilities():
+    # failed_samples = "exclude": the design's probabilities are over its 3 good samples
+    R = {"r1": [0.0, 10.0, -10.5, np.nan], "r2": [5.0, 5.0, 5.0, 5.0]}
+    prob = RobustProblem(_fixed(R), [(0, 1)], ("r1", "r2"), failed="exclude")
+    c = prob.counted(prob.responses(np.zeros((1, 1))))
+    assert c["p_all_within"][0] == pytest.approx(2 / 3) and c["n_failed"][0] == 1
+    assert c["p_out_r1"][0] == pytest.approx(1 / 3) and c["p_out_r2"][0] == pytest.approx(0.0)
+    every = prob.counted({"r1": np.full((1, 2), np.nan), "r2": np.zeros((1, 2))})
+    assert np.isnan(every["p_all_within"][0])                  # nothing left to judge by
+    S = {"r1": [0.0, 3.0, np.nan], "r2": [1.0, -2.0, 0.5]}
+    w1 = smooth_within(np.array([0.0, 3.0]), 2.0, 0.5)
+    w2 = smooth_within(np.array([1.0, -2.0]), 2.0, 0.5)
+    p = RobustProblem(_fixed(S), [(0, 1)], ("r1", "r2"), "max_p_all", band=2.0,
+                      smoothing=0.5, failed="exclude")
+    assert p.batch_fun(np.zeros((1, 1)))[0][0] == pytest.approx(-np.mean(w1 * w2), rel=1e-12)
+    p = RobustProblem(_fixed(S), [(0, 1)], ("r1", "r2"), "min_p_peak", band=2.0,
+                      smoothing=0.5, chance={"r2": 0.1}, failed="exclude")
+    f, _, ineq = p.batch_fun(np.zeros((1, 1)))
+    assert f[0] == pytest.approx(1 - np.mean(w1), rel=1e-12)
+    assert ineq[0, 0] == pytest.approx(0.1 - (1 - np.mean(w2)), rel=1e-12)
+    gone = RobustProblem(_fixed({"r1": [np.nan], "r2": [np.nan]}), [(0, 1)], ("r1", "r2"),
+                         failed="exclude")
+    assert gone.batch_fun(np.zeros((1, 1)))[0][0] == 0.0       # the worst, never NaN
+    with pytest.raises(ValueError, match="expected 'miss' or 'exclude'"):
+        RobustProblem(_fixed(S), [(0, 1)], ("r1", "r2"), failed="drop")
