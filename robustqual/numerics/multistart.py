@@ -230,8 +230,9 @@ class _ForwardDifferences:
         return self.jacobians_at[key]
 
 
-def _local_runs(at, first, n_eq, n_in, lo, hi, maxiter, ftol):
-    """SLSQP from every start; returns the :class:`LocalRun` list (unsorted)."""
+def _local_runs(at, first, n_eq, n_in, lo, hi, maxiter, ftol, tols):
+    """SLSQP from every start; returns the :class:`LocalRun` list (unsorted).  ``tols``:
+    ``(eq_tol, ineq_tol)`` of feasibility."""
     d = lo.size
     cons = []
     if n_eq:
@@ -250,10 +251,25 @@ def _local_runs(at, first, n_eq, n_in, lo, hi, maxiter, ftol):
             f, eq, ineq = at.true_values(u)     # the run keeps a failure as a failure
         else:
             f, eq, ineq = np.nan, np.full(n_eq, np.nan), np.full(n_in, np.nan)
+        message = str(sol.message)
+        if _start_is_better(at.true_values(u_start), (f, eq, ineq), tols):
+            u, (f, eq, ineq) = u_start, at.true_values(u_start)
+            message += " (its end was worse than its start: the start is kept)"
         runs.append(LocalRun(lo + u_start * (hi - lo), lo + u * (hi - lo), float(f), eq, ineq,
-                             bool(sol.success), str(sol.message), int(sol.nit),
+                             bool(sol.success), message, int(sol.nit),
                              float(_violation(eq[None], ineq[None])[0])))
     return runs
+
+
+def _start_is_better(start, end, tols) -> bool:
+    """Whether a local run's start ``(f, eq, ineq)`` is feasible and better than its end
+    (SLSQP returns its last iterate, which a stalled line search can leave worse than
+    where it began): a run never ends worse than it started."""
+    def ok(v):
+        f, eq, ineq = v
+        return bool(np.isfinite(f) and np.all(np.isfinite(eq)) and np.all(np.isfinite(ineq))
+                    and _feasible(eq, ineq, *tols))
+    return ok(start) and (not ok(end) or start[0] < end[0])
 
 
 def _finite(r) -> bool:
@@ -355,5 +371,5 @@ def multistart_minimize(fun, bounds, *, n_global: int = 256, n_starts: int = 4,
         first += [np.clip((np.asarray(x, float) - lo) / (hi - lo), 0.0, 1.0)
                   for x in np.atleast_2d(starts)]
     runs = _local_runs(_ForwardDifferences(evaluate, fd_step), first, n_eq, n_in, lo, hi,
-                       maxiter, ftol)
+                       maxiter, ftol, (eq_tol, ineq_tol))
     return _best(runs, eq_tol, ineq_tol, evaluate)

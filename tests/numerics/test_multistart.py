@@ -186,3 +186,21 @@ def test_a_search_reports_its_progress_inside_search_progress():
     heard.clear()
     multistart_minimize(fun, [(-1, 1), (-1, 1)], n_global=16, n_starts=1)
     assert heard == []                                     # outside the block: silent
+
+
+def test_a_local_run_never_ends_worse_than_its_start():
+    # a narrow well at the start (x = 0.3): the forward difference there points uphill
+    # out of it, SLSQP steps away and ends in the smooth bowl (f >= 0), worse than -1
+    def fun(X):
+        x = X[:, 0]
+        f = np.where(np.abs(x - 0.3) < 1e-7, -1.0, (x - 0.9) ** 2)
+        return f, X[:, :0], X[:, :0]
+
+    r = multistart_minimize(fun, [(0.0, 1.0)], n_global=4, n_starts=1, seed=0,
+                            starts=[[0.3]])
+    kept = [run for run in r.runs if run.x0[0] == pytest.approx(0.3)][0]
+    assert kept.objective == -1.0 and kept.x[0] == pytest.approx(0.3, abs=1e-12)
+    assert "the start is kept" in kept.message
+    assert r.objective == -1.0
+    others = [run for run in r.runs if run is not kept]
+    assert all("the start is kept" not in run.message for run in others)
