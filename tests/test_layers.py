@@ -27,6 +27,7 @@ _BELOW["cli"] = _BELOW["jobs"] | {"jobs", "bench", "api"}
 _BELOW["bench"] = {"models", "sim", "studies", "runs"}
 _BELOW["api"] = _BELOW["jobs"] | {"jobs"}
 _BELOW["__init__"] = {"models", "sim"}
+_BELOW["__main__"] = {"cli"}                  # ``python -m robustqual``: the command line
 # no exceptions to the 80-line rule
 LONG_EXCEPTIONS: set = set()
 #: modules allowed over 500 lines, each with the reason (``{path under robustqual/: why}``);

@@ -9,7 +9,9 @@ the probe that measures this machine's rates (:mod:`robustqual.runs.machine_rate
 * :func:`measure_rates` -- the engine's time per integration step and per call on this
   machine, and the host unit's time, from dispersed Earth tests like the stages fly;
 * :func:`current_rates` -- the rates the estimates use: this machine's, measured once
-  (after the engine is ready) and cached, else the development machine's.
+  (after the engine is ready) and cached, else the development machine's;
+* :func:`ensure_compile_rate` -- this machine's compile rate, measured before a first
+  compile (the engine's compile is estimated in its units).
 """
 from __future__ import annotations
 
@@ -20,10 +22,12 @@ import numpy as np
 
 from ..runs.budget import UnitCost
 from ..runs.machine_rates import (Rates, host_unit_seconds, machine_key, measured_rates,
-                                  rates, store_rates)
+                                  rates, store_compile_rate, store_rates)
 from ..sim.engine import BYTES_PER_TRAJECTORY, SECONDS_PER_TRAJECTORY, simulate
+from ..sim.warmup import compile_probe_seconds
 
-__all__ = ["TRAJECTORY", "row_bytes", "measure_rates", "current_rates", "ensure_rates"]
+__all__ = ["TRAJECTORY", "row_bytes", "measure_rates", "current_rates", "ensure_rates",
+           "ensure_compile_rate"]
 
 #: One trajectory of a batch.
 TRAJECTORY = UnitCost(seconds=SECONDS_PER_TRAJECTORY, bytes=BYTES_PER_TRAJECTORY,
@@ -91,8 +95,19 @@ def ensure_rates(say=None) -> Rates:
     t = time.perf_counter()
     r = measure_rates()
     store_rates(_key(), r)
+    r = measured_rates(_key()) or r          # with the compile rate, when measured
     if say is not None:
         say(f"  measured this machine's rates for the estimates in {time.perf_counter() - t:.1f} "
             f"s: {r.step_s * 1e9:.0f} ns per step, {r.call_s * 1e3:.2f} ms per call, "
             f"{r.host_s * 1e3:.1f} ms per host unit")
+    return r
+
+
+def ensure_compile_rate() -> Rates:
+    """The estimates' rates with this machine's compile rate, measured now (about 0.4 s,
+    most of it numba's start-up, which a compile pays anyway) when it is not cached yet."""
+    r = current_rates()
+    if not r.compile_measured:
+        store_compile_rate(_key(), compile_probe_seconds())
+        r = current_rates()
     return r

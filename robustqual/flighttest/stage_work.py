@@ -45,10 +45,10 @@ def _steps(kind: str, trajectories: float) -> float:
 
 
 def engine_work(compiled: bool, measured: bool) -> Work:
-    """Loading (or, the first time, compiling) the engine, and measuring the machine's
-    rates when they are not cached yet."""
-    return Work(host=_host("engine", cold=0.0 if compiled else 1.0,
-                           probe=0.0 if measured else 1.0))
+    """Loading (or, the first time, compiling: ``[compile] engine`` reference compiles) the
+    engine, and measuring the machine's rates when they are not cached yet."""
+    return Work(host=_host("engine", probe=0.0 if measured else 1.0),
+                compiles=0.0 if compiled else stage_costs()["compile"]["engine"])
 
 
 def _by_set(table: dict, model_set: str) -> float:

@@ -36,7 +36,8 @@ from pathlib import Path
 from ..campaign.resolve import (check_uncertainty, correlation_sources, model_sets_of,
                                 needs_av4_calibration, resolve_run_spec)
 from ..campaign.sections import Campaign
-from ..flighttest.run_costs import TRAJECTORY, current_rates, ensure_rates
+from ..flighttest.run_costs import (TRAJECTORY, current_rates, ensure_compile_rate,
+                                    ensure_rates)
 from ..flighttest.stage_work import (backtest_work, calibration_work, engine_work,
                                      report_work, typical_pages)
 from ..runs.budget import Estimate
@@ -118,11 +119,13 @@ def _quiet(message: str):
 
 def engine_ready(say=_quiet) -> None:
     """Make the compiled engine ready; on a first run (an empty numba cache) it compiles,
-    and ``say`` tells so first ("compiling the engine (first run only, ~40 s)"); then this
-    machine's rates for the estimates are measured, once (:func:`ensure_rates`)."""
-    from ..sim.warmup import warm_up
+    and ``say`` tells so first, with the engine stage's estimate ("compiling the engine
+    (first run only, ~15 s)"); then this machine's rates for the estimates are measured,
+    once (:func:`ensure_rates`)."""
+    from ..sim.warmup import is_compiled, warm_up
 
-    warm_up(say)
+    expected = None if is_compiled() else engine_estimate().seconds
+    warm_up(say, expected)
     ensure_rates(say)
 
 
@@ -218,12 +221,13 @@ def _estimates(c: Campaign, names, executor, workers) -> list:
 
 
 def engine_estimate() -> Estimate:
-    """Loading the compiled engine, or compiling it on a first run (numba's cache empty),
-    and measuring this machine's rates when they are not cached yet."""
+    """Loading the compiled engine, or compiling it on a first run (numba's cache empty:
+    the compile rate is measured first, :func:`ensure_compile_rate`), and measuring this
+    machine's rates when they are not cached yet."""
     from ..sim.warmup import is_compiled
 
-    rates = current_rates()
     compiled = is_compiled()
+    rates = current_rates() if compiled else ensure_compile_rate()
     return Estimate("engine", "numba's cache is warm" if compiled else
                     "numba's cache is empty: compiled first",
                     0, 0, TRAJECTORY, work=engine_work(compiled, rates.measured),

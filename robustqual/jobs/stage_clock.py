@@ -32,14 +32,17 @@ class StageClock:
 
     def __init__(self, say):
         self._say = say
+        self._lock = threading.Lock()
         self.t0 = self.last = time.perf_counter()
         self.times: dict[str, float] = {}
         self.estimates: dict = {}
 
     def say(self, text: str):
-        """``say`` of the job, noting when it last spoke (the heartbeat's clock)."""
-        self.last = time.perf_counter()
-        self._say(text)
+        """``say`` of the job, noting when it last spoke (the heartbeat's clock); one line
+        at a time (a stage's own heartbeat thread speaks through it too)."""
+        with self._lock:
+            self.last = time.perf_counter()
+            self._say(text)
 
     def expect(self, estimates):
         """The stages' estimates (:class:`~robustqual.runs.budget.Estimate`, by name)."""
@@ -81,9 +84,11 @@ class StageClock:
 
     def _beat(self, name: str, t0: float, done: threading.Event):
         while not done.wait(0.2):
-            now = time.perf_counter()
-            if now - self.last >= self.HEARTBEAT_S:
-                self.say(f"  {name}: still working ({now - t0:.0f} s)")
+            with self._lock:          # the silence judged and broken under the same lock
+                now = time.perf_counter()
+                if now - self.last >= self.HEARTBEAT_S:
+                    self.last = now
+                    self._say(f"  {name}: still working ({now - t0:.0f} s)")
 
     @property
     def total(self) -> float:

@@ -47,11 +47,14 @@ def _write_pdf(run: RunFolder, path: Path, progress=None) -> None:
     makers = EMPTY_RUN_PAGES if run.empty else PAGES
     figs = []
     for i, make in enumerate(makers):
-        if progress is not None:
-            progress(f"  report page {i + 1}/{len(makers)}: {make.__name__}")
         fig = make(run)
         if fig is not None:
             figs.append(fig)
+        if progress is not None:
+            what = (" ".join((fig.get_suptitle() or "untitled").split()) if fig is not None
+                    else f"no {make.__name__.removesuffix('_page').replace('_', ' ')} page "
+                         "in this run")
+            progress(f"  report page {i + 1}/{len(makers)}: {what}"[:100])
     titles = []
     with PdfPages(path) as pdf:
         for k, fig in enumerate(figs):

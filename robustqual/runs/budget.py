@@ -144,8 +144,11 @@ class Estimate:
             return f"corrected by {runs} earlier run{'s' * (runs > 1)}"
         if self.work is None or self.rates is None:
             return "serial"
-        return ("at this machine's measured rates" if self.rates.measured
-                else "at the development machine's rates (this one's not measured yet)")
+        if self.rates.measured:
+            return "at this machine's measured rates"
+        if self.work.compiles and self.rates.compile_measured:
+            return "at this machine's measured compile speed"
+        return "at the development machine's rates (this one's not measured yet)"
 
     def line(self) -> str:
         """Printable text: evaluations, batch, memory, time; then why, if it says."""

@@ -1,14 +1,17 @@
 """What this machine does per second, measured once and kept: the rates that turn a stage's
 planned work into an estimate of its time.
 
-A stage's work is counted in three units that do not depend on the machine
-(:class:`Work`): integration steps of the compiled engine, batched calls of it, and host
+A stage's work is counted in four units that do not depend on the machine
+(:class:`Work`): integration steps of the compiled engine, batched calls of it, host
 units -- the interpreter's and numpy's own work around the calls, in multiples of a fixed
-reference workload (:func:`host_unit_seconds`).  What each unit costs here (:class:`Rates`)
-is measured by a probe the first time a command has the engine ready, and kept in the
-estimates' cache (:mod:`robustqual.runs.stage_times`) under a key of this machine:
-processor, cores, the engine's thread count, Python and robustqual versions.  Until then
-the development machine's rates (:data:`DEVELOPMENT`) stand in, and the estimate says so.
+reference workload (:func:`host_unit_seconds`) -- and compile units, multiples of a small
+reference function's compile by numba (:func:`robustqual.sim.warmup.compile_probe_seconds`;
+only a first run compiles the engine).  What each unit costs here (:class:`Rates`) is
+measured by a probe the first time a command has the engine ready (the compile unit just
+before a first compile), and kept in the estimates' cache
+(:mod:`robustqual.runs.stage_times`) under a key of this machine: processor, cores, the
+engine's thread count, Python and robustqual versions.  Until then the development
+machine's rates (:data:`DEVELOPMENT`) stand in, and the estimate says so.
 
 A damaged or missing cache is never an error: it means "not measured yet".
 """
@@ -19,14 +22,14 @@ import math
 import os
 import platform
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .stage_times import cache_file
 
 __all__ = ["Work", "Rates", "DEVELOPMENT", "machine_key", "host_unit_seconds", "rates",
-           "store_rates", "measured_rates"]
+           "store_rates", "measured_rates", "store_compile_rate"]
 
 _FILE = "machine_rates.json"
 
@@ -40,15 +43,17 @@ class Work:
     steps : integration steps of the compiled engine, summed over trajectories [-]
     calls : batched calls of the engine [-]
     host : host units: work around the calls, in reference workloads [-]
+    compiles : compile units: numba compiling the engine, in reference compiles [-]
     """
 
     steps: float = 0.0
     calls: float = 0.0
     host: float = 0.0
+    compiles: float = 0.0
 
     def __add__(self, other: Work) -> Work:
         return Work(self.steps + other.steps, self.calls + other.calls,
-                    self.host + other.host)
+                    self.host + other.host, self.compiles + other.compiles)
 
 
 @dataclass(frozen=True)
@@ -60,23 +65,33 @@ class Rates:
     step_s : time per integration step of a large batch, at the engine's thread count [s]
     call_s : fixed time per batched call (packing, one kernel start, unpacking) [s]
     host_s : time of one reference host workload (:func:`host_unit_seconds`) [s]
-    measured : measured on this machine (False: :data:`DEVELOPMENT` standing in)
+    compile_s : time of one reference compile
+        (:func:`robustqual.sim.warmup.compile_probe_seconds`) [s]
+    measured : step, call and host rates measured on this machine (False:
+        :data:`DEVELOPMENT`'s standing in)
+    compile_measured : the compile rate measured on this machine (False: the default
+        ``compile_s``, :data:`DEVELOPMENT`'s)
     """
 
     step_s: float
     call_s: float
     host_s: float
+    compile_s: float = 0.155
     measured: bool = True
+    compile_measured: bool = False
 
     def seconds(self, work: Work) -> float:
         """The time of ``work`` at these rates [s]."""
-        return work.steps * self.step_s + work.calls * self.call_s + work.host * self.host_s
+        return (work.steps * self.step_s + work.calls * self.call_s + work.host * self.host_s
+                + work.compiles * self.compile_s)
 
 
 #: The development machine's rates (2 cores, 2 engine threads), measured by
 #: :func:`robustqual.flighttest.run_costs.measure_rates`; they stand in until this machine's
-#: own are measured.
-DEVELOPMENT = Rates(step_s=4.6e-7, call_s=7.4e-4, host_s=1.18e-2, measured=False)
+#: own are measured.  Its compile rate is derived: the engine compiled there in 38 s, and
+#: it takes 245 reference compiles (``robustqual/data/stage_costs.toml``).
+DEVELOPMENT = Rates(step_s=4.6e-7, call_s=7.4e-4, host_s=1.18e-2, compile_s=0.155,
+                    measured=False, compile_measured=False)
 
 
 def _cpu_model() -> str:
@@ -133,13 +148,28 @@ def _load() -> dict:
     return data if isinstance(data, dict) else {}
 
 
+def _positive(*values) -> bool:
+    return all(math.isfinite(v) and v > 0 for v in values)
+
+
+def _compile_s(d) -> float | None:
+    try:
+        v = float(d["compile_s"])
+    except (TypeError, KeyError, ValueError):
+        return None
+    return v if _positive(v) else None
+
+
 def _valid(d) -> Rates | None:
     try:
         r = Rates(float(d["step_s"]), float(d["call_s"]), float(d["host_s"]))
     except (TypeError, KeyError, ValueError):
         return None
-    ok = all(math.isfinite(v) and v > 0 for v in (r.step_s, r.call_s, r.host_s))
-    return r if ok else None
+    if not _positive(r.step_s, r.call_s, r.host_s):
+        return None
+    c = _compile_s(d)
+    return replace(r, compile_s=c if c is not None else DEVELOPMENT.compile_s,
+                   compile_measured=c is not None)
 
 
 def measured_rates(key: str) -> Rates | None:
@@ -148,16 +178,20 @@ def measured_rates(key: str) -> Rates | None:
 
 
 def rates(key: str) -> Rates:
-    """The rates of the estimates: measured under ``key``, else :data:`DEVELOPMENT`."""
-    return measured_rates(key) or DEVELOPMENT
+    """The rates of the estimates: measured under ``key``, else :data:`DEVELOPMENT` (with
+    this machine's compile rate when that one is measured)."""
+    r = measured_rates(key)
+    if r is not None:
+        return r
+    c = _compile_s(_load().get(key))
+    return DEVELOPMENT if c is None else replace(DEVELOPMENT, compile_s=c,
+                                                 compile_measured=True)
 
 
-def store_rates(key: str, r: Rates) -> None:
-    """Keep ``r`` under ``key`` (quietly nothing when the cache cannot be written)."""
-    if _valid(asdict(r)) is None:
-        return
+def _store(key: str, entry: dict) -> None:
     data = _load()
-    data[key] = {k: v for k, v in asdict(r).items() if k != "measured"}
+    old = data.get(key) if isinstance(data.get(key), dict) else {}
+    data[key] = {**old, **entry}
     f = cache_file().parent / _FILE
     try:
         f.parent.mkdir(parents=True, exist_ok=True)
@@ -166,3 +200,20 @@ def store_rates(key: str, r: Rates) -> None:
         os.replace(tmp, f)
     except OSError:
         pass
+
+
+def store_rates(key: str, r: Rates) -> None:
+    """Keep the step, call and host rates of ``r`` under ``key``, and its compile rate when
+    measured (quietly nothing when the cache cannot be written)."""
+    if not _positive(r.step_s, r.call_s, r.host_s):
+        return
+    entry = {"step_s": r.step_s, "call_s": r.call_s, "host_s": r.host_s}
+    if r.compile_measured and _positive(r.compile_s):
+        entry["compile_s"] = r.compile_s
+    _store(key, entry)
+
+
+def store_compile_rate(key: str, seconds: float) -> None:
+    """Keep this machine's reference compile time under ``key`` [s]."""
+    if _positive(seconds):
+        _store(key, {"compile_s": float(seconds)})

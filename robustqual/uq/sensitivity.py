@@ -152,6 +152,34 @@ def _check_replicates(replicate, n_rows, step) -> np.ndarray:
     return rep
 
 
+def _complete_base_points(Y, rep, step, n_base, max_share):
+    """The base points whose every row (A, AB_i, [BA_i,] B) is finite, and a note counting
+    the rest; ``(None, None, 0, note)`` when more than ``max_share`` of them are left out,
+    or fewer than two (with replicates, fewer than two in a replicate) are left.
+
+    A base point with a failed row cannot enter the estimators (each uses the whole
+    block); the indices are then those of the response where it did not fail, which the
+    note says."""
+    blocks = Y.reshape(-1, step)
+    keep = np.all(np.isfinite(blocks), axis=1)
+    n_bad, kept = int((~np.isfinite(Y)).sum()), int(keep.sum())
+    head = f"{n_bad} failed samples"
+    if rep is not None:
+        r = rep.reshape(-1, step)[keep]
+        small = kept == 0 or np.unique(r[:, 0], return_counts=True)[1].min() < 2 or \
+            np.unique(r[:, 0]).size < np.unique(rep).size
+        rep = r.ravel()
+    else:
+        small = kept < 2
+    if small or n_base - kept > max_share * n_base:
+        return None, None, 0, (f"{head}: {kept} of {n_base} base points have every row "
+                               f"(at most {max_share:.0%} may be left out); Saltelli "
+                               "indices not computed")
+    return blocks[keep].ravel(), rep, kept, (
+        f"{head}: Saltelli indices on the {kept} of {n_base} base points whose every row "
+        f"succeeded ({n_base - kept} left out): those of the response where it did not fail")
+
+
 def _nan_result(space, second_order, notes):
     nan = np.full(space.d, np.nan)
     frame = pd.DataFrame({k: nan for k in _COLUMNS}, index=space.names)
@@ -207,7 +235,9 @@ def saltelli_analyze(space: InputSpace, Y, second_order: bool = False, seed: int
     -------
     frame : DataFrame
         Index: input names; columns S1, S1_conf, ST, ST_conf (half-widths at ``conf``);
-        NaN when the output is degenerate or has failed samples (see ``notes``).
+        NaN when the output is degenerate, or when more than ``max_nan_share`` of the base
+        points have a failed row (see ``notes``).  Base points with a failed row are left
+        out of the estimators, and a note counts them.
     s2 : DataFrame or None
         With ``second_order``: one row per pair, columns input_1, input_2, S2, S2_conf.
     notes : list of str
@@ -229,10 +259,12 @@ def saltelli_analyze(space: InputSpace, Y, second_order: bool = False, seed: int
     why = degenerate_note(Y, max_nan_share=max_nan_share)
     if why:
         return _nan_result(space, second_order, [why])
-    n_bad = int((~np.isfinite(Y)).sum())
-    if n_bad:
-        return _nan_result(space, second_order,
-                           [f"{n_bad} failed samples: Saltelli indices not computed"])
+    first, n_design = [], n_base
+    if not np.all(np.isfinite(Y)):
+        Y, rep, n_base, note = _complete_base_points(Y, rep, step, n_base, max_nan_share)
+        if Y is None:
+            return _nan_result(space, second_order, [note])
+        first.append(note)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         r, constant = sobol_bootstrap(Y, space.d, second_order, num_resamples, conf,
@@ -240,12 +272,12 @@ def saltelli_analyze(space: InputSpace, Y, second_order: bool = False, seed: int
         if rep is not None:
             r.update({k: v for k, v in replicate_halfwidths(Y, rep, space.d, second_order,
                                                             conf).items() if k != "R"})
-    notes = [_interval_note(rep)]
+    notes = first + [_interval_note(rep)]
     notes += [f"Saltelli: {n}" for n in constant]
     notes += sorted({f"Saltelli: {w.message}" for w in caught})
     frame = pd.DataFrame({k: np.asarray(r[k]) for k in _COLUMNS}, index=space.names)
     s2 = _s2_frame(space, r) if second_order else None
-    return frame, s2, notes + _size_notes(n_base, frame, s2)
+    return frame, s2, notes + _size_notes(n_design, frame, s2)   # the N the user chose
 
 
 def _interval_note(rep) -> str:

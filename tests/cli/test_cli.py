@@ -116,3 +116,15 @@ def test_simulate_flies_the_model_sets_canopy_mass_unless_told():
     small = {**base, "parachute_diameter_m": 16.15}
     assert run_trajectory(small)[0].fp_max[0] == \
         run_trajectory({**small, "canopy_mass_kg": 0.0})[0].fp_max[0]
+
+
+def test_python_dash_m_is_the_same_command_line():
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "robustqual", "--version"], capture_output=True,
+                       text=True, timeout=60)
+    from robustqual import __version__
+    assert r.returncode == 0 and r.stdout.strip() == f"robustqual {__version__}"
+    bad = subprocess.run([sys.executable, "-m", "robustqual", "run", "no/such.toml"],
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "no/such.toml" in bad.stderr and "Traceback" not in bad.stderr

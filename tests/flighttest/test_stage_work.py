@@ -69,7 +69,29 @@ def test_the_backtest_flies_its_samples_and_the_shares_runs():
 def test_a_cold_engine_costs_its_compile_and_the_probe_once():
     warm, cold = sw.engine_work(True, True), sw.engine_work(False, False)
     h = sw.stage_costs()["host"]["engine"]
-    assert cold.host - warm.host == pytest.approx(h["cold"] + h["probe"])
+    assert cold.host - warm.host == pytest.approx(h["probe"])
+    assert warm.compiles == 0 and cold.compiles == sw.stage_costs()["compile"]["engine"]
+    r = Rates(5e-7, 1e-3, 0.01, compile_s=0.06, compile_measured=True)
+    assert r.seconds(cold) - r.seconds(warm) == pytest.approx(
+        0.06 * sw.stage_costs()["compile"]["engine"] + 0.01 * h["probe"])
+
+
+def test_a_first_compile_is_estimated_at_this_machines_compile_speed(tmp_path, monkeypatch):
+    from robustqual.jobs import main_job as mj
+    from robustqual.sim import warmup
+
+    monkeypatch.setenv("ROBUSTQUAL_CACHE_DIR", str(tmp_path))
+    probes = []
+    monkeypatch.setattr(run_costs, "compile_probe_seconds", lambda: probes.append(1) or 0.05)
+    monkeypatch.setattr(warmup, "is_compiled", lambda: False)
+    e = mj.engine_estimate()
+    units = sw.stage_costs()["compile"]["engine"]
+    assert e.rates.compile_measured and not e.rates.measured and e.rates.compile_s == 0.05
+    assert e.planned_seconds == pytest.approx(0.05 * units + DEVELOPMENT.seconds(
+        sw.engine_work(True, False)))
+    assert "at this machine's measured compile speed" in " ".join(e.line().split())
+    mj.engine_estimate()
+    assert probes == [1]                                    # measured once, then cached
 
 
 def test_every_stage_of_the_default_campaign_is_estimated_before_it_runs():

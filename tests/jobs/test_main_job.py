@@ -49,8 +49,9 @@ def test_run_takes_the_design_from_the_optimizer_when_none_is_given(tmp_path):
     total = float(said[-1].split("job: ")[1].split(" s in all")[0])
     assert sum(times) <= total + 0.1 and said[-1].count(" s") >= len(ends) + 2
     # the estimates come first (the optimizer's before it starts, the run's when it starts)
-    said = [x for x in said if ": done in " not in x
-            and not (x.startswith("\n") and x.endswith(" ..."))]
+    said = [x for x in said if ": done in " not in x          # (and the rates' probe, when
+            and not (x.startswith("\n") and x.endswith(" ..."))  # this process is the
+            and not x.startswith("  measured this machine's rates")]  # first to run one)
     assert said[0].startswith("estimate for the deterministic optimization: ")
     assert said[1] == "deterministic optimization (inflation_curve) ..."
     assert said[2].startswith("  optimum: ")

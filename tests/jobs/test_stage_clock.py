@@ -50,3 +50,30 @@ def test_a_silent_stage_says_it_goes_on():
     with clock.stage("sampling", heartbeat=False):          # a stage with its own bar
         time.sleep(0.3)
     assert not any("still working" in x for x in said)
+
+
+def test_a_stage_that_speaks_often_enough_gets_no_heartbeat_of_the_clock():
+    # the engine's compile says "still compiling" every 3.5 s under the clock's 4 s: the
+    # clock's heartbeat stays silent (scaled down here: 0.05 s under 0.3 s), and no two
+    # lines run into one another
+    import threading
+
+    from robustqual.sim import warmup
+
+    assert warmup.HEARTBEAT_S < StageClock.HEARTBEAT_S
+    said = []
+    clock = StageClock(said.append)
+    clock.HEARTBEAT_S = 0.3
+    stop = threading.Event()
+
+    def own_heartbeat():
+        while not stop.wait(0.05):
+            clock.say("  still compiling")
+    with clock.stage("engine", quiet_start=True):
+        t = threading.Thread(target=own_heartbeat)
+        t.start()
+        time.sleep(1.0)
+        stop.set()
+        t.join()
+    assert not any("still working" in x for x in said)
+    assert set(said[:-1]) == {"  still compiling"} and said[-1].startswith("engine: done in ")

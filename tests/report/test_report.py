@@ -219,3 +219,16 @@ def test_title_page_says_how_far_the_designs_as_good_as_the_optimum_reach(run_di
         assert "As good within noise" not in " ".join(t.get_text() for t in fig.texts)
     finally:
         plt.close(fig)
+
+
+def test_the_report_says_each_page_by_its_title_as_it_goes(run_dir, tmp_path):
+    from robustqual.report import PAGES, write_report
+
+    said = []
+    write_report(run_dir, tmp_path / "r.pdf", progress=said.append)
+    assert len(said) == len(PAGES)
+    assert said[0] == f"  report page 1/{len(PAGES)}: {TITLES['decision_page']}"
+    assert said[-1] == f"  report page {len(PAGES)}/{len(PAGES)}: Provenance"
+    # a page the run has nothing for (no risk map here) says so, by its name
+    assert f"  report page 12/{len(PAGES)}: no risk map page in this run" in said
+    assert all(len(x) <= 100 for x in said)

@@ -64,3 +64,25 @@ def test_an_estimate_with_work_says_on_which_rates(cache):
                     work=work, rates=mr.Rates(1e-7, 1e-3, 1e-2))
     assert here.seconds == pytest.approx(1.0 + 0.1 + 0.5)
     assert "this machine's measured rates" in " ".join(here.line().split())
+
+
+def test_the_compile_rate_is_kept_beside_the_others(cache):
+    assert not mr.DEVELOPMENT.compile_measured
+    mr.store_compile_rate("k", 0.07)            # measured before a first compile
+    r = mr.rates("k")
+    assert r.compile_measured and r.compile_s == 0.07 and not r.measured
+    assert (r.step_s, r.call_s, r.host_s) == (mr.DEVELOPMENT.step_s, mr.DEVELOPMENT.call_s,
+                                              mr.DEVELOPMENT.host_s)
+    mr.store_rates("k", mr.Rates(3e-7, 2e-3, 0.02))        # the others, later: it stays
+    r = mr.measured_rates("k")
+    assert r.measured and r.compile_measured and r.compile_s == 0.07
+    assert r.seconds(mr.Work(compiles=100.0, host=10.0)) == pytest.approx(7.0 + 0.2)
+    mr.store_compile_rate("j", float("nan"))
+    assert not mr.rates("j").compile_measured
+
+
+def test_the_compile_probe_times_a_fresh_compile():
+    from robustqual.sim.warmup import compile_probe_seconds
+
+    t = compile_probe_seconds(repeats=1)
+    assert 1e-3 < t < 10.0                     # a compile, not a cached call (~1e-6 s)

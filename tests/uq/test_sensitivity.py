@@ -139,3 +139,43 @@ def test_compare_indices_allowance():
     assert compare_indices(sal, near, 0.0).S1_disagree.tolist() == [False, True]
     assert list(cmp.columns) == ["S1_saltelli", "S1_saltelli_conf", "S1_pce", "S1_disagree",
                                  "ST_saltelli", "ST_saltelli_conf", "ST_pce", "ST_disagree"]
+
+
+def test_base_points_with_a_failed_row_are_left_out_and_counted():
+    # the estimators on the complete base points are SALib's on those base points alone
+    U, X = saltelli_design(SPACE, 512, seed=3)
+    Y = ishigami(X)
+    step = saltelli_step(3)
+    bad = np.array([5, 77, 300])                                   # 3 base points
+    Yf = Y.copy()
+    Yf[bad * step + np.array([1, 0, 4])] = np.nan                  # one row of each
+    frame, _, notes = saltelli_analyze(SPACE, Yf, seed=4, num_resamples=50, N=512)
+    keep = np.setdiff1d(np.arange(512), bad)
+    Yk = Y.reshape(-1, step)[keep].ravel()
+    problem = {"num_vars": 3, "names": SPACE.names, "bounds": [[0, 1]] * 3}
+    ref = salib_sobol.analyze(problem, Yk, calc_second_order=False, num_resamples=50,
+                              seed=5)
+    for k in ("S1", "ST"):
+        np.testing.assert_allclose(frame[k].to_numpy(), np.asarray(ref[k]), rtol=1e-12)
+    assert notes[0] == ("3 failed samples: Saltelli indices on the 509 of 512 base points "
+                        "whose every row succeeded (3 left out): those of the response where "
+                        "it did not fail")
+    # Ishigami's analytic S1 (0.314, 0.442, 0) still within the half-widths' reach
+    np.testing.assert_allclose(frame.S1.to_numpy(), [0.3139, 0.4424, 0.0], atol=0.06)
+    # too many left out: not computed, and said (a looser limit computes them)
+    Yf[np.arange(0, 512, 8) * step] = np.nan                       # 64 more of 512: 13 %
+    frame, _, notes = saltelli_analyze(SPACE, Yf, N=512, max_nan_share=0.5)
+    assert frame.S1.notna().all() and "on the 445 of 512 base points" in notes[0]
+    frame, _, notes = saltelli_analyze(SPACE, Yf, N=512, max_nan_share=0.1)
+    assert frame.S1.isna().all() and notes == [
+        "67 failed samples: 445 of 512 base points have every row (at most 10% may be left "
+        "out); Saltelli indices not computed"]
+
+
+def test_a_replicate_left_without_two_complete_base_points_is_not_estimated():
+    U, X, rep = replicated_saltelli_design(SPACE, 8, seed=1, R=2)      # 4 base points each
+    Y = ishigami(X)
+    step = saltelli_step(3)
+    Y[[0, step, 2 * step]] = np.nan                                  # 3 of replicate 0's 4
+    frame, _, notes = saltelli_analyze(SPACE, Y, N=8, replicate=rep, max_nan_share=0.5)
+    assert frame.S1.isna().all() and "Saltelli indices not computed" in notes[0]
