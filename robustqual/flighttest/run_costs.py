@@ -70,7 +70,7 @@ def measure_rates(n: int = 4096) -> Rates:
     one, _ = _probe_batch(1)
     host = host_unit_seconds()
     t_one, s_one = _timed(one, env, 21)
-    t_big, s_big = _timed(big, env, 3)
+    t_big, s_big = _timed(big, env, 5)
     step = max((t_big - t_one) / max(s_big - s_one, 1.0), 1e-12)
     call = max(t_one - s_one * step, 1e-7)
     return Rates(step_s=step, call_s=call, host_s=min(host, host_unit_seconds()))

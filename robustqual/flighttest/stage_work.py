@@ -112,7 +112,7 @@ def robust_work(rows_per_point: int, n_global: int, n_starts: int, check_traject
     traj = rows_per_point * points + check_trajectories
     calls = 1 + (n_starts + 1) * per_start / 2 + 20
     return Work(steps=_steps("earth", traj), calls=calls,
-                host=_host("robust optimization", trajectories=traj / 1e5))
+                host=_host("robust optimization", trajectories=traj / 1e5, hard=float(hard)))
 
 
 def riskmap_work(designs: int, n_samples: int, masses: int, optimizer: Work) -> Work:

@@ -17,6 +17,7 @@ A damaged or missing cache is never an error: it means "not measured yet".
 """
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -25,6 +26,9 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
+import pandas as pd
+import scipy.linalg
+from threadpoolctl import threadpool_limits
 
 from .stage_times import cache_file
 
@@ -76,7 +80,7 @@ class Rates:
     step_s: float
     call_s: float
     host_s: float
-    compile_s: float = 0.155
+    compile_s: float = 0.061
     measured: bool = True
     compile_measured: bool = False
 
@@ -86,11 +90,11 @@ class Rates:
                 + work.compiles * self.compile_s)
 
 
-#: The development machine's rates (2 cores, 2 engine threads), measured by
-#: :func:`robustqual.flighttest.run_costs.measure_rates`; they stand in until this machine's
-#: own are measured.  Its compile rate is derived: the engine compiled there in 38 s, and
-#: it takes 245 reference compiles (``robustqual/data/stage_costs.toml``).
-DEVELOPMENT = Rates(step_s=4.6e-7, call_s=7.4e-4, host_s=1.18e-2, compile_s=0.155,
+#: The development machine's rates (2 cores, 2 engine threads), medians of
+#: :func:`robustqual.flighttest.run_costs.measure_rates` (steps 1.53e-7 to 1.92e-7 s) and of
+#: :func:`robustqual.sim.warmup.compile_probe_seconds` there; they stand in until this
+#: machine's own are measured.
+DEVELOPMENT = Rates(step_s=1.6e-7, call_s=3.0e-4, host_s=1.6e-2, compile_s=0.061,
                     measured=False, compile_measured=False)
 
 
@@ -113,31 +117,70 @@ def machine_key(threads: int) -> str:
             f"python {platform.python_version()} | robustqual {__version__}")
 
 
+def _interpreter_part(rng) -> float:
+    """Python loops, small numpy operations, dictionaries and formatting."""
+    acc, table = 0.0, {}
+    for i in range(100):
+        a = rng.random(512)
+        b = np.sort(a) * 2.0 + np.cumsum(a)
+        acc += float(b.mean()) + float(np.percentile(b, 90.0))
+        table[f"k{i % 40}"] = acc
+        acc += len(",".join(f"{x:.4f}" for x in a[:16]))
+    return acc
+
+
+def _lapack_part(rng) -> float:
+    """A least-squares fit's QR factorization on one BLAS thread, as the polynomial-chaos
+    fits run (:func:`robustqual.uq.pce`; on two threads this size takes 4 or 13 ms on the
+    development machine, by where the threads land)."""
+    with threadpool_limits(1, user_api="blas"):
+        r = scipy.linalg.qr(rng.random((1200, 120)), mode="economic")[1]
+    return float(r[0, 0])
+
+
+def _array_part(rng) -> float:
+    """Large-array work: resampling, a polynomial basis, sorting, quantiles."""
+    x = rng.random(150_000)
+    p = 1.5 * x * x - 0.5
+    return float(np.sort(x[rng.integers(0, x.size, x.size)])[-1] + np.quantile(p, 0.9)
+                 + np.cumsum(p)[-1])
+
+
+def _table_part(rng) -> float:
+    """A table: a data frame built, grouped and written as parquet (in memory)."""
+    df = pd.DataFrame({"a": rng.random(8000), "k": rng.integers(0, 20, 8000),
+                       "s": ["x"] * 8000})
+    g = df.groupby("k")["a"].agg(["mean", "std", "count"])
+    buf = io.BytesIO()
+    df.to_parquet(buf)
+    return float(g["mean"].sum()) + len(buf.getvalue())
+
+
+#: The host unit's parts: the kinds of work the stages do between the engine's calls.
+_PARTS = (_interpreter_part, _lapack_part, _array_part, _table_part)
+
+
 def host_unit_seconds(repeats: int = 7) -> float:
-    """The time of one host unit on this machine [s]: the shortest of ``repeats`` runs of a
-    fixed workload of small numpy operations, Python loops, dictionaries and formatting,
-    the kind of work the stages do between the engine's calls.
+    """The time of one host unit on this machine [s]: the sum over its parts (interpreter
+    and small numpy work, a QR factorization, large-array work, a table written as
+    parquet; about equal times on the development machine) of the shortest of
+    ``repeats`` runs of each.
 
-    The shortest, not the median: a shared machine has slow spells of a few seconds (the
-    same Python loop runs up to twice as long in them), and the stages' host coefficients
-    were measured in units of the shortest time, over runs that met such spells."""
-    def workload():
-        rng = np.random.default_rng(0)
-        acc, table = 0.0, {}
-        for i in range(100):
-            a = rng.random(512)
-            b = np.sort(a) * 2.0 + np.cumsum(a)
-            acc += float(b.mean()) + float(np.percentile(b, 90.0))
-            table[f"k{i % 40}"] = acc
-            acc += len(",".join(f"{x:.4f}" for x in a[:16]))
-        return acc
-
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        workload()
-        times.append(time.perf_counter() - t)
-    return float(min(times))
+    Parts of different kinds, because machines differ in their balance: on a second
+    machine the interpreter part alone ran 3.7 times as fast as on the first while the
+    stages' host work ran 1.6 to 3.3 times as fast.  The shortest, not the median: a
+    shared machine has slow spells of a few seconds, and the stages' host coefficients
+    were measured in units of the shortest time."""
+    total = 0.0
+    for part in _PARTS:
+        times = []
+        for _ in range(repeats):
+            rng = np.random.default_rng(0)
+            t = time.perf_counter()
+            part(rng)
+            times.append(time.perf_counter() - t)
+        total += min(times)
+    return float(total)
 
 
 def _load() -> dict:

@@ -30,9 +30,9 @@ __all__ = ["is_compiled", "warm_up", "compile_probe_seconds", "COLD_COMPILE_S",
            "HEARTBEAT_S"]
 
 #: Typical cold compile time of the engine on the 2-core development machine (``robustqual
-#: bench`` measures it, cold and warm; 38 s on a fresh clone), said when the caller has no
-#: estimate of its own. [s]
-COLD_COMPILE_S = 40
+#: bench`` measures it, cold and warm; 15-18 s on a fresh clone there, 38 s on an earlier
+#: one), said when the caller has no estimate of its own. [s]
+COLD_COMPILE_S = 20
 #: Seconds between the lines that say a cold compile is still going (under the main job's
 #: 4 s stage heartbeat, so that this one speaks first and the job's stays silent). [s]
 HEARTBEAT_S = 3.5
@@ -108,7 +108,7 @@ def warm_up(progress=None, expected_s: float | None = None) -> float:
     ----------
     progress : callable, optional
         ``progress(message)`` is called before a cold compile, with the expected time
-        ("compiling the engine (first run only, ~40 s)"), then every
+        ("compiling the engine (first run only, ~20 s)"), then every
         :data:`HEARTBEAT_S` seconds while it lasts, and once when it is done.
     expected_s : float, optional
         The compile's expected time on this machine [s] (default :data:`COLD_COMPILE_S`).

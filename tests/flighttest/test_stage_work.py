@@ -43,6 +43,10 @@ def test_the_robust_search_counts_rows_per_point_and_the_checks():
     hard = sw.robust_work(2000, 32, 2, 16000, hard=True)      # worst-model: twice the points
     assert hard.steps == pytest.approx(c["steps_per_trajectory"]["earth"]
                                        * (2000 * (32 + 6 * pts) + 16000))
+    h = c["host"]["robust optimization"]                      # and each model's own search
+    assert w.host == pytest.approx(h["base"] + h["trajectories"] * traj / 1e5)
+    assert hard.host == pytest.approx(h["base"] + h["hard"] + h["trajectories"]
+                                      * (2000 * (32 + 6 * pts) + 16000) / 1e5)
 
 
 def test_the_uncertainty_runs_fits_stop_growing_at_4000_rows():

@@ -86,3 +86,21 @@ def test_the_compile_probe_times_a_fresh_compile():
 
     t = compile_probe_seconds(repeats=1)
     assert 1e-3 < t < 10.0                     # a compile, not a cached call (~1e-6 s)
+
+
+def test_the_host_units_qr_runs_on_one_blas_thread_as_the_fits_do(monkeypatch):
+    # the polynomial-chaos fits factorize on one BLAS thread (robustqual.uq.pce); the
+    # probe's QR does too, else it times OpenBLAS's thread placement, not the machine
+    import numpy as np
+    from threadpoolctl import threadpool_info
+
+    seen = []
+    qr = mr.scipy.linalg.qr
+
+    def spying(*a, **k):
+        seen.append([p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"])
+        return qr(*a, **k)
+    monkeypatch.setattr(mr.scipy.linalg, "qr", spying)
+    mr._lapack_part(np.random.default_rng(0))
+    assert seen and all(n == 1 for n in seen[0])
+    assert len(mr._PARTS) == 4 and mr.host_unit_seconds(repeats=1) > 0
