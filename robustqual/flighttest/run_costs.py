@@ -15,6 +15,7 @@ the probe that measures this machine's rates (:mod:`robustqual.runs.machine_rate
 """
 from __future__ import annotations
 
+import textwrap
 import time
 
 import numba
@@ -97,9 +98,11 @@ def ensure_rates(say=None) -> Rates:
     store_rates(_key(), r)
     r = measured_rates(_key()) or r          # with the compile rate, when measured
     if say is not None:
-        say(f"  measured this machine's rates for the estimates in {time.perf_counter() - t:.1f} "
+        say(textwrap.fill(
+            f"measured this machine's rates for the estimates in {time.perf_counter() - t:.1f} "
             f"s: {r.step_s * 1e9:.0f} ns per step, {r.call_s * 1e3:.2f} ms per call, "
-            f"{r.host_s * 1e3:.1f} ms per host unit")
+            f"{r.host_s * 1e3:.1f} ms per host unit", 100, initial_indent="  ",
+            subsequent_indent="    "))
     return r
 
 

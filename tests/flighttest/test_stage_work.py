@@ -120,6 +120,7 @@ def test_the_rates_are_measured_once_then_read_from_the_cache(tmp_path, monkeypa
     assert run_costs.ensure_rates(said.append).measured and len(calls) == 1
     assert run_costs.current_rates().measured and len(said) == 1
     assert "500 ns per step" in said[0]
+    assert all(len(x) <= 100 for x in said[0].splitlines())   # wrapped at 100 columns
 
 
 def test_the_probe_measures_positive_rates():
