@@ -82,7 +82,8 @@ def _cell(x) -> str:
 
 
 def _robust_model_rows(e: dict) -> tuple:
-    """One row per model, one column per design, and the worst case of each design."""
+    """One row per model, one column per design (numbered), and the worst case of each
+    design; then the designs' key: number, name and conditions."""
     by = {(x["design"], x["model"]): x for x in e["out_of_sample"]}
     names = list(e["designs"])
     rows = [[m, *[_cell(by.get((n, m))) for n in names]] for m in e["models"]]
@@ -92,10 +93,10 @@ def _robust_model_rows(e: dict) -> tuple:
               if (n, m) in by and by[(n, m)]["p_all_within"] is not None]
         worst.append(_f(min(ps)) if ps else "n/a")
     rows.append(["worst over the models", *worst])
-    cols = ["model set / load model"] + [
-        f"{n}: {d['vehicle_mass_kg']:,.0f} kg, {d['altitude_m']:,.0f} m, "
-        f"{d['flight_path_angle_deg']:.2f} deg" for n, d in e["designs"].items()]
-    return rows, cols
+    cols = ["model set / load model"] + [f"design {j + 1}" for j in range(len(names))]
+    key = [[f"design {j + 1}", n, f"{d['vehicle_mass_kg']:,.0f}", f"{d['altitude_m']:,.0f}",
+            f"{d['flight_path_angle_deg']:.2f}"] for j, (n, d) in enumerate(e["designs"].items())]
+    return rows, cols, key
 
 
 def robust_models_page(run):
@@ -111,16 +112,21 @@ def robust_models_page(run):
     e = r.get("epistemic")
     if not e:
         return None
-    rows, cols = _robust_model_rows(e)
+    rows, cols, key = _robust_model_rows(e)
     k = len(cols) - 1
 
     def draw(fig):
-        h = min(0.7, 0.03 * (len(rows) + 1))
+        h = min(0.45, 0.03 * (len(rows) + 1))
         table(fig.add_axes((0.05, 0.85 - h, 0.9, h)), rows, cols,
               widths=[0.28] + [0.72 / k] * k, fontsize=8 if k > 2 else 9, fill=True)
+        hk = min(0.85 - h - 0.2, 0.03 * (len(key) + 1))
+        table(fig.add_axes((0.05, 0.85 - h - 0.05 - hk, 0.9, hk)), key,
+              ["design", "what it is", "m_v [kg]", "h0 [m]", "gamma0 [deg]"],
+              widths=[0.12, 0.43, 0.15, 0.15, 0.15], fontsize=9, fill=True)
     return page(f"Robust designs under every model ({e['model_objective']})",
                 f"P(all within ±{run.summary['band_pct']:g} %) of each design on the same "
                 f"{r['n_check']:,} fresh samples under each model of [epistemic] (95 % Wilson "
                 "intervals); 'robust' is the robust stage's design (model_objective "
                 f"{e['model_objective']}), 'robust <model>' the single-model robust design of "
-                "that model. The last row is each design's smallest P over the models.", draw)
+                "that model; the lower table says which design each column is. The last row "
+                "of the upper table is each design's smallest P over the models.", draw)

@@ -91,6 +91,26 @@ def _sobol_axis(ax, k, e):
     ax.set_ylabel("total Sobol index [-]")
 
 
+#: A half-width of a total index above which its axis says that the intervals rank nothing
+#: (an index lies in [0, 1]; a half-width of 0.5 spans most of it). [-]
+WIDE_INTERVAL = 0.5
+
+
+def _widest(e) -> float:
+    """The largest finite Saltelli half-width of an axis's total indices (0 without)."""
+    w = [r.get("ST_conf") for r in e.get("saltelli") or [] if isinstance(r, dict)]
+    return max([x for x in w if x is not None and np.isfinite(x)], default=0.0)
+
+
+def _bottom(e) -> float:
+    """The lowest index minus its interval half-width of an axis, or 0 when none is below
+    (an estimator's noise can take an index below 0)."""
+    lows = [(r.get(v) or 0.0) - (r.get(c) or 0.0) for key, v, c in
+            (("saltelli", "ST", "ST_conf"), ("pce", "ST", ""), ("shapley", "Sh", "Sh_conf"))
+            for r in e.get(key) or [] if isinstance(r, dict)]
+    return min([t for t in lows if np.isfinite(t)] + [0.0])
+
+
 def _top(e) -> float:
     """The highest index plus its interval half-width of an axis (0 without any)."""
     tops = [(r.get(v) or 0.0) + (r.get(c) or 0.0) for key, v, c in
@@ -120,8 +140,11 @@ def _indices_axis(ax, k, e):
         ax.set_axis_off()
         return
     (_shapley_axis if e.get("shapley") else _sobol_axis)(ax, k, e)
-    ax.set_title(RESPONSE_LABELS[k], fontsize=10)
-    ax.set_ylim(0, max(1.05, 1.05 * _top(e)))          # no interval cut off at the top
+    wide = _widest(e)
+    ax.set_title(RESPONSE_LABELS[k] + (f"\nSaltelli's intervals up to ±{wide:.1f}: they "
+                                       "rank nothing" if wide > WIDE_INTERVAL else ""),
+                 fontsize=10 if wide <= WIDE_INTERVAL else 8.5)
+    ax.set_ylim(1.05 * _bottom(e), max(1.05, 1.05 * _top(e)))   # no interval cut off
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=8)
 

@@ -63,3 +63,22 @@ def test_every_page_of_a_report_is_laid_out_cleanly(run_dir, make):  # noqa: F81
         assert layout_problems(fig) == []
     finally:
         plt.close(fig)
+
+
+def test_an_index_axis_shows_every_interval_and_says_when_they_rank_nothing():
+    from robustqual.report.figure_pages import WIDE_INTERVAL, _indices_axis
+
+    rows = [{"input": "a", "ST": 0.001, "ST_conf": 2.4}, {"input": "b", "ST": 0.9,
+                                                          "ST_conf": 0.05}]
+    e = {"saltelli": rows, "pce": [{"input": "a", "ST": 0.8}, {"input": "b", "ST": 0.2}]}
+    fig = plt.figure()
+    ax = fig.add_subplot()
+    _indices_axis(ax, "dt_mach15_pct", e)
+    lo, hi = ax.get_ylim()
+    assert lo <= 0.001 - 2.4 and hi >= 0.001 + 2.4 and WIDE_INTERVAL == 0.5
+    assert "Saltelli's intervals up to ±2.4: they rank nothing" in ax.get_title()
+    narrow = {"saltelli": [dict(r, ST=0.1, ST_conf=0.05) for r in rows]}    # none below 0
+    ax2 = fig.add_subplot(2, 1, 2)
+    _indices_axis(ax2, "dt_mach15_pct", narrow)
+    assert "rank nothing" not in ax2.get_title() and ax2.get_ylim()[0] == 0.0
+    plt.close(fig)
