@@ -1,9 +1,11 @@
-"""The layout check on every page of shipped campaigns' reports (slow: two main jobs).
+"""The layout check on every page of every shipped campaign's report (slow: nine main
+jobs, about 10 s each).
 
-``tests/report/test_layout.py`` checks the pages of the report tests' small run; here the
-default campaign (with a small risk map, so that its two pages are drawn) and
-``robust_envelope`` (the worst-model robust pages) are run as a user runs them, and every
-page of their reports must pass :func:`~robustqual.report.layout_check.layout_problems`.
+``tests/report/test_layout.py`` checks the pages of the report tests' small run; here every
+campaign of ``campaigns/`` that is a main job (it has a ``[campaign]`` table) is run as a
+user runs it -- the default one with a small risk map, so that its two pages are drawn --
+and every page of its report must pass
+:func:`~robustqual.report.layout_check.layout_problems`.
 """
 from pathlib import Path
 
@@ -30,15 +32,25 @@ def _pages(run: Path) -> dict:
     return {make.__name__: make(folder) for make in PAGES}
 
 
+#: The pages each campaign must draw (beyond those every run has).
+MUST = {"default": {"risk_map_page", "risk_band_page", "robust_page"},
+        "robust_envelope": {"robust_page", "robust_models_page", "backtest_page"}}
+SHIPPED = sorted(f.stem for f in CAMPAIGNS.glob("*.toml")
+                 if "\n[campaign]" in "\n" + f.read_text())
+
+
+def test_the_shipped_main_job_campaigns_are_found():
+    assert len(SHIPPED) >= 9 and {"default", "robust_envelope"} <= set(SHIPPED)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name, extra, must", [
-    ("default", SMALL_RISKMAP, {"risk_map_page", "risk_band_page", "robust_page"}),
-    ("robust_envelope", "", {"robust_page", "robust_models_page", "backtest_page"}),
-])
-def test_every_page_of_a_shipped_campaigns_report_is_laid_out_cleanly(tmp_path, name, extra,
-                                                                      must):
+@pytest.mark.parametrize("name", SHIPPED)
+def test_every_page_of_a_shipped_campaigns_report_is_laid_out_cleanly(tmp_path, name):
+    must = {"decision_page", "title_page", "exceedance_page", "provenance_page"} | \
+        MUST.get(name, set())
     f = tmp_path / f"{name}.toml"
-    f.write_text((CAMPAIGNS / f"{name}.toml").read_text() + extra)
+    f.write_text((CAMPAIGNS / f"{name}.toml").read_text()
+                 + (SMALL_RISKMAP if name == "default" else ""))
     mj.run_main_job(load_campaign(f), tmp_path / "run", progress=False, report=True)
     figs = _pages(tmp_path / "run")
     try:
