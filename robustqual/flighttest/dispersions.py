@@ -21,6 +21,8 @@ k0 36.7 %, the same observation again) is gone.
 """
 from __future__ import annotations
 
+import math
+
 from ..studies.calibration_posterior import CalibrationPosterior, load_constant_name
 from ..evidence.flights_posterior import discrepancy_table, flights_calibration
 from ..evidence.targeting import predictive_table, targeting_model
@@ -98,10 +100,13 @@ def model_targeting_dispersions(trigger: str, exclude: tuple = ()) -> list[Dispe
         x, cdf = predictive_table(model, name)
         s = model.summary(name)
         tests = ", ".join(s["tests"]) or "none: the prior alone"
+        outside = s["mass_outside_range"]
         src = (f"targeting model on {s['n_tests']} test(s) ({tests}): sigma "
                f"{s['sigma_median_pct']:.3g} % [{s['sigma_p2_5_pct']:.3g}, "
-               f"{s['sigma_p97_5_pct']:.3g}]; {100 * s['mass_outside_range']:.1f} % of the "
-               "untruncated posterior outside the prior's range; a new test's error")
+               f"{s['sigma_p97_5_pct']:.3g}]; "
+               + (f"{100 * outside:.1f} % of the untruncated posterior outside the prior's "
+                  "range; " if math.isfinite(outside) else "")
+               + "a new test's error")
         out.append(Dispersion(name, "tabulated", {"x": x, "cdf": cdf}, src))
     return out
 

@@ -46,15 +46,15 @@ def _write_pdf(run: RunFolder, path: Path, progress=None) -> None:
     """Every page of the run, numbered, then the PDF's outline (one entry per page)."""
     makers = EMPTY_RUN_PAGES if run.empty else PAGES
     figs = []
-    for i, make in enumerate(makers):
+    for make in makers:
         fig = make(run)
         if fig is not None:
             figs.append(fig)
-        if progress is not None:
-            what = (" ".join((fig.get_suptitle() or "untitled").split()) if fig is not None
-                    else f"no {make.__name__.removesuffix('_page').replace('_', ' ')} page "
-                         "in this run")
-            progress(f"  report page {i + 1}/{len(makers)}: {what}"[:100])
+        if progress is not None:        # numbered as in the PDF; a page left out says so
+            progress((f"  report page {len(figs)}: "
+                      + " ".join((fig.get_suptitle() or "untitled").split()) if fig is not None
+                      else f"  report: no {make.__name__.removesuffix('_page').replace('_', ' ')}"
+                           " page in this run")[:100])
     titles = []
     with PdfPages(path) as pdf:
         for k, fig in enumerate(figs):

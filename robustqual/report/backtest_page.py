@@ -1,6 +1,7 @@
 """Report page: would this uncertainty model have predicted AV-4?  (``backtest.json``)"""
 from __future__ import annotations
 
+from .text.backtest_text import sized_by_av4_text
 from .layout import page, table
 
 __all__ = ["backtest_page"]
@@ -35,13 +36,13 @@ def _draw_bands(ax, r):
         ax.plot([b["p5"] / 1e3, b["p95"] / 1e3], [i, i], color="C0", lw=10, alpha=0.5,
                 label="90 % band" if i == 0 else None)
         ax.plot(b["median"] / 1e3, i, "o", color="C0", label="median" if i == 0 else None)
-    ax.axvline(r["models"][models[0]]["Fp_max"]["flown"] / 1e3, color="C3",
-               label="flown 72.0 kN")
+    flown = r["models"][models[0]]["Fp_max"]["flown"] / 1e3
+    ax.axvline(flown, color="C3", label=f"flown {flown:.1f} kN")
     ax.set_yticks(range(len(models)), models)
     ax.set_ylim(-0.7, len(models) - 0.3)
     ax.set_xlabel("AV-4 peak load predicted from the expected state [kN]")
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)   # off the bands
 
 
 def backtest_page(run):
@@ -59,17 +60,26 @@ def backtest_page(run):
     def draw(fig):
         ax = fig.add_axes([0.03, 0.55, 0.94, 0.33])
         table(ax, rows, ["quantity", "median", "95 % band", "90 % band", "flown",
-                         "flown percentile", "", "half-width"],
-              [0.24, 0.08, 0.15, 0.15, 0.08, 0.09, 0.07, 0.14], fontsize=8)
-        _draw_bands(fig.add_axes([0.2, 0.24, 0.7, 0.24]), r)
+                         "flown percentile", "flown is", "half-width"],
+              [0.24, 0.08, 0.14, 0.14, 0.08, 0.09, 0.06, 0.17], fontsize=8)
+        _draw_bands(fig.add_axes([0.2, 0.24, 0.62, 0.24]), r)
     fc = r["forecast_atmosphere"]
     return page("Would this uncertainty model have predicted AV-4?", (
         f"AV-4 flown from its expected state of Table 5 (43,780 m, 708.4 m/s, Mach 2.178, "
         f"519 Pa) on the forecast atmosphere the expected column implies (US76 density x "
         f"{fc['rho_scale']:.3f}, T {fc['dT_K']:+.2f} K), with this campaign's dispersion "
         f"model: trigger {r['trigger']}, targeting errors as {r['sigma_convention']}, the "
-        f"day's atmosphere, the constants' AV-4 posterior; {r['n']:,} samples. A band is "
-        f"uninformative when its half-width exceeds {r['informative_halfwidth_pct']:g} % of "
-        "its median. The constants are calibrated on AV-4 itself: this checks the trigger, "
-        "targeting and atmosphere model, not the constants. Under the 3-sigma reading the "
-        "flown q and Mach sit at 3 sigma of their own dispersion by construction."), draw)
+        f"day's atmosphere, the constants' calibration posterior; {r['n']:,} samples. A band "
+        f"is uninformative when its half-width exceeds {r['informative_halfwidth_pct']:.1f} % "
+        f"of its median. {_sized_sentence(r)}"
+        + (" Under the 3-sigma reading the flown q and Mach sit at 3 sigma of their own "
+           "dispersion by construction." if r["sigma_convention"] == "3-sigma" else "")),
+        draw)
+
+
+def _sized_sentence(r: dict) -> str:
+    """The backtest's own verdict on what AV-4 sized, as a sentence of the caption."""
+    text = sized_by_av4_text(r)
+    left = r.get("left_out") or []
+    out = f" ({', '.join(left)} left out of the fits)" if left else ""
+    return text[0].upper() + text[1:] + out + "."

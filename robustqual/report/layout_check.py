@@ -15,6 +15,10 @@ __all__ = ["layout_problems"]
 
 #: Slack of every comparison [px at the figure's dpi].
 TOL_PX = 1.5
+#: A cell's text must keep this share of the cell's width clear of each side: the text's
+#: width at the check's resolution is not its width at every zoom of the PDF (a text
+#: 1.6 px inside its cell here ran past it drawn at 80 dpi). [-]
+CELL_MARGIN = 0.02
 
 
 def _inside(inner, outer, tol=TOL_PX) -> bool:
@@ -63,11 +67,30 @@ def _cell_problems(ax, renderer) -> list[str]:
             if not text.get_text().strip():
                 continue
             box, tb = cell.get_window_extent(renderer), text.get_window_extent(renderer)
-            if tb.width > box.width + TOL_PX or tb.height > box.height + TOL_PX:
+            room = box.padded(-CELL_MARGIN * box.width, 0.0) if box.width > 0 else box
+            if not _inside(tb, room, 0.0):           # too wide, or pushed past an edge
                 out.append(f"table cell ({r}, {c}) {text.get_text()[:30]!r}: its text "
                            f"({tb.width:.0f} x {tb.height:.0f} px) leaves the cell "
                            f"({box.width:.0f} x {box.height:.0f} px)")
     return out
+
+
+def _along(pts, per_segment: int = 24):
+    """Points of a polyline in display coordinates, each segment divided into
+    ``per_segment`` (a two-point line is a whole segment, not just its ends)."""
+    if len(pts) < 2:
+        return pts
+    t = np.linspace(0.0, 1.0, per_segment, endpoint=False)[:, None]
+    seg = [a + t * (b - a) for a, b in zip(pts[:-1], pts[1:], strict=True)]
+    return np.vstack(seg + [pts[-1:]])
+
+
+def _reference_line(pts, axes_box) -> bool:
+    """A horizontal or vertical line from one side of the axes to the other (axhline,
+    axvline and the like), which a legend may cross."""
+    dx, dy = np.ptp(pts[:, 0]), np.ptp(pts[:, 1])
+    return (dy < 0.5 and dx >= 0.99 * axes_box.width) or \
+        (dx < 0.5 and dy >= 0.99 * axes_box.height)
 
 
 def _legend_problems(ax, renderer) -> list[str]:
@@ -78,14 +101,19 @@ def _legend_problems(ax, renderer) -> list[str]:
     if not _overlap(box, ax.get_window_extent(renderer)):
         return []                                  # beside the axes
     out = []
+    axes_box = ax.get_window_extent(renderer)
     for line in ax.get_lines():
         xy = np.column_stack([np.asarray(line.get_xdata(), float),
                               np.asarray(line.get_ydata(), float)])
-        if xy.size == 0 or len(np.unique(xy[:, 0])) == 1 or len(np.unique(xy[:, 1])) == 1:
-            continue                               # reference lines (axhline, axvline)
-        pts = line.get_transform().transform(xy[np.all(np.isfinite(xy), axis=1)])
-        hit = ((pts[:, 0] > box.x0) & (pts[:, 0] < box.x1)
-               & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1))
+        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        if not len(xy):
+            continue
+        pts = _along(line.get_transform().transform(xy))
+        if _reference_line(pts, axes_box):
+            continue                               # axhline, axvline: across the axes
+        half = 0.5 * line.get_linewidth() * ax.figure.dpi / 72.0   # a thick line's width
+        hit = ((pts[:, 0] > box.x0 - half) & (pts[:, 0] < box.x1 + half)
+               & (pts[:, 1] > box.y0 - half) & (pts[:, 1] < box.y1 + half))
         if hit.any():
             out.append(f"the legend covers {int(hit.sum())} point(s) of "
                        f"{line.get_label()!r}")

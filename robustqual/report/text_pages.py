@@ -65,8 +65,8 @@ def _backtest_lines(run) -> list:
         if not f["n"]:
             out.append(f"  {lm}: no sample flew (every one failed)")
             continue
-        out.append(f"  {lm}: flown 72,043 N at the {f['flown_percentile']:.1f}th percentile "
-                   f"of [{f['p2_5']:,.0f}, {f['p97_5']:,.0f}] N "
+        out.append(f"  {lm}: flown {f['flown']:,.0f} N at percentile "
+                   f"{f['flown_percentile']:.1f} of [{f['p2_5']:,.0f}, {f['p97_5']:,.0f}] N "
                    f"({'inside' if f['inside_95'] else 'OUTSIDE'}, half-width "
                    f"{f['halfwidth_pct']:.1f} %{'' if f['informative'] else ', uninformative'})")
     return out
@@ -140,13 +140,13 @@ def dispersions_page(run):
         ax = fig.add_axes([0.03, 0.15, 0.94, 0.72])
         rows = []
         for x in s["dispersions"]:
-            par = ", ".join(f"{k} {v:g}" for k, v in x.items()
+            par = ", ".join(f"{k} {v:.4g}" for k, v in x.items()
                             if k not in ("name", "distribution", "source", "role"))
             rows.append([x["name"], x.get("role", ""), x["distribution"],
                          "\n".join(textwrap.wrap(par, 34)),
-                         "\n".join(textwrap.wrap(x["source"], 78))])
+                         "\n".join(textwrap.wrap(x["source"], 75))])
         t = table(ax, rows, ["input", "role", "distribution", "parameters (%, K or deg)",
-                             "source"], [0.11, 0.07, 0.07, 0.2, 0.55], fontsize=7)
+                             "source"], [0.14, 0.07, 0.07, 0.2, 0.52], fontsize=7)
         t.scale(1, 2.6)
     return page("Dispersions", f"Uncertain inputs as errors on the test design (percent "
                 f"of nominal, temperature in K, flight path angle in degrees). Deploy "
@@ -187,8 +187,9 @@ def exceedance_page(run):
         ax = fig.add_axes([0.05, 0.15, 0.9, 0.72])
         cols = ["response", "event", "probability", f"{cl} interval"] + (
             [f"Clopper-Pearson {cl}"] if binomial else []) + ["interval kind", "count"]
-        widths = [0.19, 0.13, 0.1, 0.15] + ([0.15] if binomial else []) + [0.2, 0.08]
-        table(ax, _exceedance_rows(s), cols, widths, fontsize=10)
+        widths = ([0.2, 0.12, 0.09, 0.14, 0.14, 0.21, 0.1] if binomial else
+                  [0.2, 0.13, 0.09, 0.15, 0.23, 0.1])
+        table(ax, _exceedance_rows(s), cols, widths, fontsize=9 if binomial else 10)
     h = s.get("sample_size_for_halfwidth", {})
     q = s.get("sequential")
     seq = "" if not q else (f" Sequential sampling ({q['rule']}) stopped after {q['stage']} "

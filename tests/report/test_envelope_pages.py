@@ -110,8 +110,8 @@ def test_page_one_text_never_runs_into_the_model_table(run_dir, tmp_path, n_mode
     # text shrinks to its smallest size and the table squeezes
     folder = tmp_path / "run"
     shutil.copytree(run_dir, folder)
-    band = {"flown_percentile": 93.4, "p2_5": 63441.0, "p97_5": 73257.0, "inside_95": True,
-            "halfwidth_pct": 7.2, "informative": True}
+    band = {"flown": 72_043.0, "n": 20_000, "flown_percentile": 93.4, "p2_5": 63441.0,
+            "p97_5": 73257.0, "inside_95": True, "halfwidth_pct": 7.2, "informative": True}
     (folder / "backtest.json").write_text(json.dumps(
         {"models": {"inflation_curve": {"Fp_max": band}, "apparent_mass": {"Fp_max": band}}}))
     run = read_run_folder(folder)

@@ -29,6 +29,14 @@ def _fig(draw):
     (lambda f: (lambda ax: (ax.fill_between([0, 1], [0.8, 0.8], [1, 1], label="band"),
                             ax.set_ylim(0, 1), ax.legend(loc="upper right")))(
         f.add_axes([0.1, 0.2, 0.8, 0.6])), "the legend covers part of the band"),
+    # a text narrower than its cell but pushed past its right edge by the cell's padding
+    (lambda f: table(f.add_axes([0.1, 0.5, 0.3, 0.3]), [["x" * 21, "b"]], ["x", "y"],
+                     [0.5, 0.5]), "leaves the cell"),
+    # a band drawn as a thick two-point line under the legend (the backtest page's bands)
+    (lambda f: (lambda ax: (ax.plot([0.0, 0.97], [0.93, 0.93], lw=8, label="95 % band"),
+                            ax.plot([0.0, 1.0], [0.0, 0.1]), ax.set_xlim(0, 1),
+                            ax.set_ylim(0, 1), ax.legend(loc="upper right")))(
+        f.add_axes([0.1, 0.2, 0.8, 0.6])), "the legend covers"),
     (lambda f: (lambda ax: (ax.plot([0, 1], [0, 1]), ax.plot([2.0], [0.5], "*", label="opt"),
                             ax.set_xlim(0, 1)))(f.add_axes([0.1, 0.2, 0.8, 0.6])),
      "marker 'opt' at (2, 0.5) lies outside its axes"),

@@ -227,8 +227,35 @@ def test_the_report_says_each_page_by_its_title_as_it_goes(run_dir, tmp_path):
     said = []
     write_report(run_dir, tmp_path / "r.pdf", progress=said.append)
     assert len(said) == len(PAGES)
-    assert said[0] == f"  report page 1/{len(PAGES)}: {TITLES['decision_page']}"
-    assert said[-1] == f"  report page {len(PAGES)}/{len(PAGES)}: Provenance"
-    # a page the run has nothing for (no risk map here) says so, by its name
-    assert f"  report page 12/{len(PAGES)}: no risk map page in this run" in said
+    assert said[0] == f"  report page 1: {TITLES['decision_page']}"
+    # a page the run has nothing for (no risk map here) says so, by its name, unnumbered;
+    # the numbers are the PDF's
+    assert "  report: no risk map page in this run" in said
+    drawn = [x for x in said if x.startswith("  report page ")]
+    assert [int(x.split()[2].rstrip(":")) for x in drawn] == list(range(1, len(drawn) + 1))
+    assert drawn[-1] == f"  report page {len(drawn)}: Provenance"
+    import pypdf
+    assert len(pypdf.PdfReader(tmp_path / "r.pdf").pages) == len(drawn)
     assert all(len(x) <= 100 for x in said)
+
+
+def test_the_backtest_page_says_what_av4_sized_as_the_run_does(run_dir):
+    import copy
+    from dataclasses import replace
+
+    from robustqual.report import read_run_folder
+    from robustqual.report.backtest_page import backtest_page
+
+    run = read_run_folder(run_dir)
+    if run.backtest is None:
+        pytest.skip("the report tests' run has no backtest")
+    for sized, words in ((False, "Sized with AV-4 itself: nothing"),
+                         (True, "Sized with AV-4 itself: constants (the band cannot fail")):
+        b = copy.deepcopy(run.backtest)
+        b["sized_by_av4"] = {"targeting": False, "constants": sized, "discrepancy": False}
+        fig = backtest_page(replace(run, backtest=b))
+        text = " ".join(" ".join(t.get_text() for t in fig.texts).split())
+        assert words in text and "calibrated on AV-4 itself" not in text
+        assert f"flown {b['models'][next(iter(b['models']))]['Fp_max']['flown'] / 1e3:.1f} kN" \
+            in [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+        plt.close(fig)

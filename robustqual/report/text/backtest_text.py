@@ -72,8 +72,14 @@ def format_backtest(r: dict) -> str:
     lines.append(f"  * uninformative: the band's half-width exceeds "
                  f"{r['informative_halfwidth_pct']:.1f} % of its median (the 95 % half-width "
                  "of the flights' own F/(q S0))")
-    own = [k for k, v in r.get("sized_by_av4", {}).items() if v]
-    lines.append("  sized with AV-4 itself: " + (", ".join(own) + " (the band cannot fail "
-                 "where these decide it)" if own else "nothing; the model was fitted without "
-                 "AV-4, so the backtest can fail"))
+    lines.append("  " + sized_by_av4_text(r))
     return "\n".join(fit(lines))
+
+
+def sized_by_av4_text(r: dict) -> str:
+    """What of the dispersion model was sized with AV-4 itself (``sized_by_av4`` of
+    ``backtest.json``), and what that means for the backtest, in one sentence."""
+    own = [k for k, v in r.get("sized_by_av4", {}).items() if v]
+    return "sized with AV-4 itself: " + (", ".join(own) + " (the band cannot fail where "
+                                          "these decide it)" if own else "nothing; the model "
+                                          "was fitted without AV-4, so the backtest can fail")
