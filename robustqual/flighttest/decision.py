@@ -1,9 +1,12 @@
 """The decision a run supports: GO when the headline's interval at the recommended design
-clears the required probability, else NO-GO with the best reached and where.
+clears the required probability, else NO-GO with what the recommended design reaches.
 
-The recommended design is the robust optimum when the robust stage converged, else the run's
-design.  Its P is the headline quantity there: the robust stage's ``p_predictive`` (the
-mixture of the models on fresh samples) or, without a robust stage, the run's headline.
+The recommended design is the robust optimum when the robust stage converged and did at
+least as well as the deterministic design on the same fresh samples; else the run's design
+(a robust design that does worse out of sample than where it started is not recommended,
+and the decision says so).  Its P is the headline quantity there: the robust stage's
+``p_predictive`` (the mixture of the models on fresh samples) or, without a robust stage,
+the run's headline; ``range`` is its smallest and largest P over the models.
 ``[decision] p_required`` is the probability the test must reach that all three responses
 land within the band; ``require_worst_model`` also asks it of the worst model.  What would
 change the verdict is read off the run's own sensitivities: the answer without the
@@ -25,15 +28,36 @@ class DecisionSettings:
     require_worst_model: bool = False
 
 
+def _fresh(robust: dict, key: str):
+    """A design's P on the robust stage's fresh samples: ``(P, [lo, hi], worst, range,
+    basis)`` from its ``p_predictive`` and ``p_by_model``, or None."""
+    u = robust if key == "robust" else robust.get("deterministic_under_models") or {}
+    q = u.get("p_predictive")
+    if not q:
+        return None
+    by = list((u.get("p_by_model") or {}).values())
+    rng = [min(by), max(by)] if len(by) > 1 else None
+    basis = "the models' weighted mixture" if len(by) > 1 else "its model"
+    return q["p_all_within"], [q["lo"], q["hi"]], u.get("worst_model_p"), rng, basis
+
+
 def _point(summary: dict, robust: dict | None):
-    """(design, P, [lo, hi], worst model P, where the numbers come from)."""
+    """(design, P, [lo, hi], worst model P, range over the models, where the numbers come
+    from)."""
     if robust and robust.get("status") == "converged" and robust.get("p_predictive"):
-        q = robust["p_predictive"]
-        return (robust["robust_design"], q["p_all_within"], [q["lo"], q["hi"]],
-                robust.get("worst_model_p"), "the robust design, on fresh samples")
+        rob, det = _fresh(robust, "robust"), _fresh(robust, "deterministic")
+        if det is not None and det[0] > rob[0]:
+            return (robust["deterministic_design"], *det[:4],
+                    f"the run's design, on fresh samples, {det[4]}; the robust design did "
+                    f"worse there, {rob[0]:.3f} against {det[0]:.3f}, so it is not "
+                    "recommended")
+        return (robust["robust_design"], *rob[:4],
+                f"the robust design, on fresh samples, {rob[4]}")
     h = summary["headline"]
-    worst = (h.get("envelope") or {}).get("min", h["p_all_within"])
-    return (summary["design"], h["p_all_within"], h["interval"], worst,
+    env = h.get("envelope") or {}
+    worst = env.get("min", h["p_all_within"])
+    rng = [env["min"], env["max"]] if env and env.get("argmin") != env.get("argmax") else None
+    return (summary["design"], h["p_all_within"], h["interval"], worst, rng,
             "the run's design, on its own rows")
 
 
@@ -54,14 +78,14 @@ def _changes(summary: dict, p_required: float) -> list:
 
 
 def decide(summary: dict, robust: dict | None, settings: DecisionSettings) -> dict:
-    """``{verdict, p_required, design, p_all_within, interval, worst_model_p, basis,
+    """``{verdict, p_required, design, p_all_within, interval, worst_model_p, range, at,
     changes}`` (JSON-ready)."""
-    design, p, interval, worst, where = _point(summary, robust)
+    design, p, interval, worst, rng, where = _point(summary, robust)
     lo = interval[0]
     ok = lo is not None and lo >= settings.p_required
     if settings.require_worst_model:
         ok = ok and worst is not None and worst >= settings.p_required
     return {"verdict": "GO" if ok else "NO-GO", "p_required": settings.p_required,
             "require_worst_model": settings.require_worst_model, "design": design,
-            "p_all_within": p, "interval": interval, "worst_model_p": worst,
+            "p_all_within": p, "interval": interval, "worst_model_p": worst, "range": rng,
             "at": where, "changes": _changes(summary, settings.p_required)}

@@ -334,13 +334,23 @@ def _robust(spec, rb, bounds):
 def design_under_models(spec, table, comparison) -> dict:
     """The robust design's P(all within) under every model (``p_by_model``), the worst
     model's (``worst_model_p``), and under the headline's mixture (``p_predictive``, with
-    the weighted bounds of the members' intervals, conservative)."""
+    the weighted bounds of the members' intervals, conservative); the same of the
+    deterministic design under ``deterministic_under_models``, on the same fresh samples."""
+    out = _under_models(spec, table, comparison, "robust")
+    out["deterministic_under_models"] = _under_models(spec, table, comparison,
+                                                      "deterministic")
+    return out
+
+
+def _under_models(spec, table, comparison, design: str) -> dict:
+    """``design``'s P(all within) per model, the worst, and the mixture (see
+    :func:`design_under_models`)."""
     if table:
-        rows = [r for r in table["out_of_sample"] if r["design"] == "robust"]
+        rows = [r for r in table["out_of_sample"] if r["design"] == design]
         by = {r["model"]: r for r in rows}
         weights = dict(zip(table["models"], table["weights"], strict=True))
     else:
-        a = comparison[(comparison.design == "robust") & (comparison.response == "all")]
+        a = comparison[(comparison.design == design) & (comparison.response == "all")]
         label = f"{spec.model_set}/{spec.model}"
         by = {label: {"p_all_within": float(a.p.iloc[0]), "lo": float(a.wilson_lo.iloc[0]),
                       "hi": float(a.wilson_hi.iloc[0])}} if len(a) else {}

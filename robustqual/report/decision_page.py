@@ -67,7 +67,10 @@ def _range(s: dict, d: dict) -> str:
                          f"{pts[-1]['earth_mars_correlation']:g} "
                          f"({dc['earth_mars_correlation']:g} assumed)")
         parts.append(f"{_p(dc['without']['p_all_within'])} without the discrepancy")
-    if d.get("worst_model_p") is not None:
+    if d.get("range") and d["design"] != s["design"]:
+        parts.append(f"{_p(d['range'][0])} to {_p(d['range'][1])} across the models at the "
+                     "recommended design")
+    elif d.get("worst_model_p") is not None:
         parts.append(f"{_p(d['worst_model_p'])} under the worst model at the recommended "
                      "design")
     where = "at the run's design" if d["design"] == s["design"] else \

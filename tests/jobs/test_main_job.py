@@ -56,7 +56,7 @@ def test_run_takes_the_design_from_the_optimizer_when_none_is_given(tmp_path):
     assert said[1] == "deterministic optimization (inflation_curve) ..."
     assert said[2].startswith("  optimum: ")
     assert said[3].startswith("estimate for the uncertainty run: 217 trajectories")
-    assert said[4].startswith("\nDecision: NO-GO -- the best reached is P(all within) = ")
+    assert said[4].startswith("\nDecision: NO-GO -- P(all within) = ")
     printed = said[4].splitlines()                     # the decision's lines, then a blank
     assert printed[printed.index("", 1) + 1].startswith("Campaign chain:")
     assert r.robust is None and r.report is None

@@ -26,16 +26,20 @@ def decision_lines(d: dict) -> list[str]:
              f"{des['flight_path_angle_deg']:.1f} deg")
     lo, hi = d["interval"]
     p = f"P(all within) = {d['p_all_within']:.3f} [{lo:.3f}, {hi:.3f}]"
+    if d.get("range"):
+        p += f" ({d['range'][0]:.3f} to {d['range'][1]:.3f} over the models)"
     req = f"{d['p_required']:g}"
     if d["verdict"] == "GO":
-        return fit([f"Decision: GO -- {p}, its lower bound >= {req} required, at {where}"])
+        return fit([f"Decision: GO -- {p}, its lower bound >= {req} required, at {where} "
+                    f"({d['at']})"])
     if lo is not None and lo < d["p_required"] <= d["p_all_within"]:
         why = f"its lower bound {lo:.3f} is below the {req} required"
     elif d["p_all_within"] < d["p_required"]:
         why = f"below the {req} required"
     else:
         why = f"the worst model's {d['worst_model_p']:.3f} is below the {req} required"
-    return fit([f"Decision: NO-GO -- the best reached is {p}; {why}; at {where}"])
+    return fit([f"Decision: NO-GO -- {p} at the recommended design, {why}; at {where} "
+                f"({d['at']})"])
 
 
 def headline_lines(s: dict) -> list[str]:
