@@ -125,7 +125,9 @@ def _shapley_ranking(test, design, n, seed, notes) -> dict:
 
     def rank(r, y):
         frame, info = shapley_analyze(sh, y)
-        notes.extend(f"{r}: {x}" for x in info["notes"])
+        notes.extend(f"{r}: {x}".replace("increase n_outer", "increase [robust] n_check "
+                                         "(the ranking's outer samples are n_check / 20)")
+                     for x in info["notes"])
         return _ranked("shapley", frame.Sh, n_outer=sh.n_outer) if frame.Sh.notna().all() \
             else None
     return _rank_each(_evaluate(test, design, sh.X), notes, rank)

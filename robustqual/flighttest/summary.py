@@ -79,7 +79,8 @@ def _dispersion_entry(d, role: str) -> dict:
 
 def _shapley(spec: RunSpec, design, y, name, notes) -> dict:
     frame, info = shapley_analyze(design, y, spec.settings.conf)
-    notes += [f"{name}: {n}" for n in info["notes"]]
+    notes += [f"{name}: {n}".replace("increase n_outer", "increase [uncertainty] "
+                                     "shapley_n_outer") for n in info["notes"]]
     return {"shapley": _records(frame), "shapley_info": info}
 
 

@@ -245,9 +245,10 @@ def shapley_design(space: InputSpace, n_outer: int = 1000, n_inner: int = 3, see
                          space.from_normal_scores(Z), Z, active)
 
 
-def _increments(design: ShapleyDesign, V):
+def _increments(design: ShapleyDesign, V, keep=None):
     """Per-outer increments ``phi`` (n_outer, d) and variance estimates ``v`` (n_outer,);
-    the increments of the inputs without spread are 0."""
+    the increments of the inputs without spread are 0.  ``keep``: the outer samples ``V``
+    holds (all by default)."""
     n, k = V.shape[0], len(design.active)
     if design.method == "exact":
         _, W = shapley_weights(k)
@@ -255,10 +256,21 @@ def _increments(design: ShapleyDesign, V):
     else:
         steps = np.diff(np.column_stack([np.zeros(n), V]), axis=1)        # by position
         inc = np.empty((n, k))
-        np.put_along_axis(inc, design.perms, steps, axis=1)
+        perms = design.perms if keep is None else design.perms[keep]
+        np.put_along_axis(inc, perms, steps, axis=1)
     phi = np.zeros((n, design.d))
     phi[:, list(design.active)] = inc
     return phi, V[:, -1]
+
+
+def _left_out_note(n_bad: int, kept: int, n_outer: int, max_share: float) -> str:
+    """What the failed samples did to the estimate: outer samples left out, or none."""
+    if kept < 2 or n_outer - kept > max_share * n_outer:
+        return (f"{n_bad} failed samples: {kept} of {n_outer} outer samples have every row "
+                f"(at most {max_share:.0%} may be left out); Shapley effects not computed")
+    return (f"{n_bad} failed samples: Shapley effects on the {kept} of {n_outer} outer "
+            f"samples whose every row succeeded ({n_outer - kept} left out): those of the "
+            "response where it did not fail")
 
 
 def shapley_analyze(design: ShapleyDesign, Y, conf: float = 0.95,
@@ -280,10 +292,14 @@ def shapley_analyze(design: ShapleyDesign, Y, conf: float = 0.95,
     frame : DataFrame
         Index: input names; ``Sh`` (share of the variance), ``Sh_conf`` (half-width at
         ``conf``, central limit over the outer samples), ``Sh_var`` (effect in the
-        output's unit squared).  NaN when the output is degenerate or has failed samples.
+        output's unit squared).  An outer sample with a failed row is left out (each
+        outer sample's increments use its whole block) and a note counts it; NaN when the
+        output is degenerate or more than ``max_nan_share`` of the outer samples are left
+        out.
     info : dict
         ``var_y`` and its half-width ``var_y_conf``, ``method``, ``n_outer``,
-        ``n_inner``, ``n_rows``, ``interval`` ("clt-delta-method"), ``notes``.
+        ``n_outer_used`` (the outer samples the estimate is on), ``n_inner``, ``n_rows``,
+        ``interval`` ("clt-delta-method"), ``notes``.
     """
     Y = vector(Y, "Y", "shapley_analyze")
     conf = level(conf, "shapley_analyze")
@@ -293,23 +309,30 @@ def shapley_analyze(design: ShapleyDesign, Y, conf: float = 0.95,
                          f"sets x {design.n_inner} inner); Y comes from another design")
     info = {"method": design.method, "n_outer": design.n_outer, "n_inner": design.n_inner,
             "n_rows": design.n_rows, "interval": "clt-delta-method", "var_y": np.nan,
-            "var_y_conf": np.nan, "notes": []}
+            "var_y_conf": np.nan, "n_outer_used": 0, "notes": []}
     nan = np.full(design.d, np.nan)
     empty = pd.DataFrame({"Sh": nan, "Sh_conf": nan, "Sh_var": nan}, index=list(design.names))
     why = degenerate_note(Y, max_nan_share=max_nan_share)
-    n_bad = int((~np.isfinite(Y)).sum())
-    if why or n_bad:
-        info["notes"].append(why or f"{n_bad} failed samples: Shapley effects not computed")
+    if why:
+        info["notes"].append(why)
         return empty, info
-    V = Y.reshape(design.n_outer, design.n_cells, design.n_inner).var(axis=2, ddof=1)
-    phi, v = _increments(design, V)
+    blocks = Y.reshape(design.n_outer, design.n_cells, design.n_inner)
+    keep = np.all(np.isfinite(blocks), axis=(1, 2))
+    n = int(keep.sum())
+    if n < design.n_outer:
+        note = _left_out_note(int((~np.isfinite(Y)).sum()), n, design.n_outer, max_nan_share)
+        info["notes"].append(note)
+        if n < 2 or design.n_outer - n > max_nan_share * design.n_outer:
+            return empty, info
+    V = blocks[keep].var(axis=2, ddof=1)
+    phi, v = _increments(design, V, keep)
     z = stats.norm.ppf(0.5 + conf / 2)
     vbar = v.mean()
     share = phi.mean(axis=0) / vbar
     psi = (phi - share * v[:, None]) / vbar
-    half = z * psi.std(axis=0, ddof=1) / np.sqrt(design.n_outer)
-    info.update(var_y=float(vbar), var_y_conf=float(z * v.std(ddof=1)
-                                                    / np.sqrt(design.n_outer)))
+    half = z * psi.std(axis=0, ddof=1) / np.sqrt(n)
+    info.update(var_y=float(vbar), var_y_conf=float(z * v.std(ddof=1) / np.sqrt(n)),
+                n_outer_used=n)
     if np.max(half) > 0.1:
         info["notes"].append("some Shapley half-widths exceed 0.1: increase n_outer")
     fixed = [design.names[i] for i in range(design.d) if i not in design.active]

@@ -243,7 +243,40 @@ def test_notes_of_wide_intervals_and_failed_samples():
     assert "some Shapley half-widths exceed 0.1: increase n_outer" in info["notes"]
     design = shapley_design(space, n_outer=10, seed=1)
     y = design.X[:, 0].copy()
-    y[3] = np.nan
+    y[3] = np.nan                                   # one outer sample of 10: left out
+    frame, info = shapley_analyze(design, y)
+    assert frame.Sh.notna().all() and info["n_outer_used"] == 9 and info["notes"][0] == (
+        "1 failed samples: Shapley effects on the 9 of 10 outer samples whose every row "
+        "succeeded (1 left out): those of the response where it did not fail")
+    y[-1] = np.nan                                  # two of 10: past the 10 % allowed
     frame, info = shapley_analyze(design, y)
     assert frame.isna().all().all() and info["notes"] == [
-        "1 failed samples: Shapley effects not computed"]
+        "2 failed samples: 8 of 10 outer samples have every row (at most 10% may be left "
+        "out); Shapley effects not computed"]
+
+
+@pytest.mark.parametrize("method", ["exact", "permutations"])
+def test_outer_samples_with_a_failed_row_are_left_out(method):
+    # the estimate with failed rows is the estimate on the design of the other outer
+    # samples alone (exactly), and stays within its intervals of the closed form
+    from dataclasses import replace
+
+    exact = linear_gaussian_shapley(B3, SIG3, R3)
+    space = linear_gaussian_space([1.0, -2.0, 3.0], SIG3, R3)
+    design = shapley_design(space, n_outer=3000, seed=5, method=method)
+    y = linear_gaussian(design.X, B3)
+    rng = np.random.default_rng(0)
+    bad = rng.choice(design.n_outer, 150, replace=False)           # 5 % of the outer
+    per = design.n_cells * design.n_inner
+    y_bad = y.copy()
+    y_bad[bad * per + rng.integers(0, per, bad.size)] = np.nan     # one row of each
+    frame, info = shapley_analyze(design, y_bad)
+    keep = np.setdiff1d(np.arange(design.n_outer), bad)
+    rows = (keep[:, None] * per + np.arange(per)).ravel()
+    sub = replace(design, n_outer=keep.size, X=design.X[rows], Z=design.Z[rows],
+                  perms=None if design.perms is None else design.perms[keep])
+    ref, _ = shapley_analyze(sub, y[rows])
+    pd.testing.assert_frame_equal(frame, ref, rtol=1e-12, atol=1e-15)
+    assert info["n_outer_used"] == 2850 and "150 left out" in info["notes"][0]
+    err = np.abs(frame.Sh.to_numpy() - exact["Sh"])
+    assert np.all(err <= frame.Sh_conf.to_numpy()), (err, frame.Sh_conf.to_numpy())

@@ -155,7 +155,8 @@ def _sensitivity_lines(s: dict) -> list[str]:
             lines.append(f"  {k}: no indices ({e['degenerate']})")
         elif "shapley" in e:
             lines.append(f"  {k}")
-            lines += [f"    {r['input']:<18s} Sh {_f(r['Sh'], '6.3f')}±"
+            w = max(18, *(len(r["input"]) for r in e["shapley"]))
+            lines += [f"    {r['input']:<{w}s} Sh {_f(r['Sh'], '6.3f')}±"
                       f"{_f(r['Sh_conf'], '.3f')}" for r in e["shapley"]]
         elif e:
             lines += _sobol_lines(k, e)
