@@ -215,9 +215,46 @@ def _estimates(c: Campaign, names, executor, workers) -> list:
         out.append(calibration_estimate(c))
     if c.uncertainty.dispersions == "av4":
         out.append(backtest_estimate(c))
+    if c.has("robust"):
+        out.append(robust_preflight_estimate(c, names))
     if c.has("riskmap"):
         out.append(riskmap_estimate(c))
     return sorted((replace(e, scope=c.name) for e in out), key=lambda e: STAGES.index(e.what))
+
+
+@dataclass(frozen=True)
+class _SpecShape:
+    """What the robust stage's estimate reads of the run's specification, known from the
+    campaign before the constants' calibration (:func:`robust_preflight_estimate`)."""
+
+    dispersions: tuple
+    reference: str
+    n_models: int
+    ensemble: tuple
+    name: str
+    correlated: bool
+
+    def correlated_pairs(self) -> list:
+        return [("correlated", "inputs")] if self.correlated else []
+
+
+def robust_preflight_estimate(c: Campaign, names) -> Estimate:
+    """The robust stage's estimate before the job starts: its inputs, the Mars reference,
+    the models and whether the flights or ``[epistemic] weights`` weight them, the
+    correlations -- all from the campaign; the stage prints its own, from the resolved
+    specification, when it starts."""
+    e = c.epistemic
+    pairs = e.pairs(c.campaign.model_set, c.uncertainty.load_model)
+    weighted = bool(e.weights) or e.weighting == "flights"
+    ensemble = tuple({"weight": 1.0 / len(pairs) if weighted else None}
+                     for _ in pairs) if len(pairs) > 1 else ()
+    shape = _SpecShape(tuple(names), c.mars.reference, len(pairs), ensemble, c.name,
+                       bool(correlation_sources(c)))
+    est = robust_estimate(shape, resolved_settings(shape, c.robust))
+    if len(pairs) > 1 and not e.weights and e.weighting == "flights":
+        est = replace(est, why="every model counted: the flights' weights are known only "
+                      "after the calibration (a model of weight 0 is not flown then)")
+    return est
 
 
 def engine_estimate() -> Estimate:
@@ -273,12 +310,13 @@ def report_estimate(c: Campaign) -> Estimate:
 
 
 def preflight(c: Campaign, executor: str = "serial", workers: int = 2, say=_quiet,
-              every: bool = False) -> list:
+              every: bool = False, report: bool = False) -> list:
     """The campaign's checks that need no simulation, and every stage's estimate, each
     checked against its bound; returns the estimates.
 
-    ``every`` prints the uncertainty run's and the engine's estimates too (the run prints
-    its own when it starts, the engine says when it compiles).
+    ``every`` prints the uncertainty run's, the robust stage's and the engine's estimates
+    too (the run and the robust stage print their own when they start, the engine says
+    when it compiles); ``report`` adds the report's.
 
     Raises
     ------
@@ -287,8 +325,10 @@ def preflight(c: Campaign, executor: str = "serial", workers: int = 2, say=_quie
     """
     names = check_uncertainty(c)
     ests = _estimates(c, names, executor, workers)
+    if report:
+        ests.append(replace(report_estimate(c), scope=c.name))
     for est in ests:
-        if every or est.what not in ("uncertainty run", "engine"):
+        if every or est.what not in ("uncertainty run", "engine", "robust optimization"):
             say(est.line())
         est.check(c.file)
     return ests

@@ -109,12 +109,18 @@ def _cpu_model() -> str:
     return platform.processor() or platform.machine()
 
 
+#: The probes' version, part of the cache key: rates measured by an earlier definition of
+#: a unit (the host unit was the interpreter part alone in version 1) are never reused.
+PROBE_VERSION = 2
+
+
 def machine_key(threads: int) -> str:
     """The cache key of this machine running the engine on ``threads`` threads."""
     from .. import __version__
 
     return (f"{_cpu_model()} | {os.cpu_count()} cores | {threads} threads | "
-            f"python {platform.python_version()} | robustqual {__version__}")
+            f"python {platform.python_version()} | robustqual {__version__} | "
+            f"probes v{PROBE_VERSION}")
 
 
 def _interpreter_part(rng) -> float:

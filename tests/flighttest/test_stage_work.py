@@ -101,10 +101,12 @@ def test_a_first_compile_is_estimated_at_this_machines_compile_speed(tmp_path, m
 def test_every_stage_of_the_default_campaign_is_estimated_before_it_runs():
     import robustqual as rq
 
-    ests = preflight(rq.load_campaign("campaigns/default.toml"))
+    ests = preflight(rq.load_campaign("campaigns/default.toml"), report=True)
     names = [e.what for e in ests]
     assert names == ["engine", "deterministic optimization", "constants' calibration",
-                     "uncertainty run", "AV-4 backtest"]
+                     "uncertainty run", "AV-4 backtest", "robust optimization", "report"]
+    robust = ests[names.index("robust optimization")]
+    assert "the flights' weights are known only after the calibration" in robust.why
     assert all(e.work is not None and e.rates is not None and e.scope == "default"
                for e in ests)
     assert all(0 < e.planned_seconds < 600 for e in ests)

@@ -104,3 +104,11 @@ def test_the_host_units_qr_runs_on_one_blas_thread_as_the_fits_do(monkeypatch):
     mr._lapack_part(np.random.default_rng(0))
     assert seen and all(n == 1 for n in seen[0])
     assert len(mr._PARTS) == 4 and mr.host_unit_seconds(repeats=1) > 0
+
+
+def test_rates_of_an_earlier_probe_definition_are_not_reused(cache, monkeypatch):
+    key = mr.machine_key(2)
+    assert key.endswith(f"probes v{mr.PROBE_VERSION}")
+    mr.store_rates(key, mr.Rates(3e-7, 2e-3, 0.003))
+    monkeypatch.setattr(mr, "PROBE_VERSION", mr.PROBE_VERSION + 1)
+    assert mr.machine_key(2) != key and mr.measured_rates(mr.machine_key(2)) is None

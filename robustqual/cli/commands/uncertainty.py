@@ -50,7 +50,7 @@ def _run(args) -> int:
                          f"(the executor is {args.executor})")
     c = load_campaign(args.campaign)
     if args.check:
-        preflight(c, args.executor, args.workers, _say, every=True)
+        preflight(c, args.executor, args.workers, _say, every=True, report=args.report)
         _say(f"{c.file}: every check passed; nothing was run (drop --check to run it)")
         return 0
     say = (lambda text: None) if args.quiet else _say
