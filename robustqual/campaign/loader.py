@@ -14,7 +14,8 @@ from ..config import ConfigError, Option, check_table, load_toml
 from ..flighttest.day_atmosphere import NOMINALS
 from ..flighttest.inputs import input_names
 from ..uq.distributions import DISTRIBUTIONS, TABLE_KINDS, Dispersion
-from .schema import RANGE_TABLES, SCHEMA, TABLES, check_run_settings, dispersion_problem
+from .schema import (NAME_PATTERN, RANGE_TABLES, SCHEMA, TABLES, check_run_settings,
+                     dispersion_problem)
 from .sections import Campaign, Correlations, DispersionEntry, build_sections
 
 __all__ = ["load_campaign"]
@@ -203,6 +204,15 @@ def _check_ensemble(values: dict, path):
                           "'flights' (weighting = 'none' gives none)")
 
 
+def _default_name(path: Path) -> str:
+    """A campaign without ``[campaign] name`` is named after its file (``x.toml``: ``x``),
+    so that two such files do not share one output folder; a stem that is no valid name
+    gives the schema's default."""
+    stem = path.stem
+    ok = NAME_PATTERN.fullmatch(stem) is not None and stem not in (".", "..")
+    return stem if ok else next(o.default for o in SCHEMA["campaign"] if o.name == "name")
+
+
 def load_campaign(path=None) -> Campaign:
     """Read and validate a campaign file (``None``: every table at its defaults).
 
@@ -228,6 +238,8 @@ def load_campaign(path=None) -> Campaign:
         text = path.read_text()
     _check_layout(raw, path)
     values = _schema_tables(raw, path)
+    if "name" not in raw.get("campaign", {}) and text:
+        values["campaign"]["name"] = _default_name(path)
     _atmosphere(values, raw, path)
     dispersions = _dispersions(raw.get("dispersions", {}), path)
     correlations = _correlations(raw.get("correlations", {}), path)

@@ -155,7 +155,8 @@ SCHEMA = {
                and v not in (".", ".."),
                expect="one path component: letters, digits, '.', '_', '-' (inner spaces), "
                       "at most 100 characters, no '/' and no leading '.'",
-               help="name of the campaign (its output folder out/<name>)"),
+               help="name of the campaign (its output folder out/<name>); without it, "
+                    "the file's name less .toml"),
         Option("model_set", str, DEFAULT_MODEL_SET, choices=tuple(MODEL_SETS),
                help="named set of drag tables"),
     ],

@@ -328,10 +328,14 @@ def preflight(c: Campaign, executor: str = "serial", workers: int = 2, say=_quie
     if report:
         ests.append(replace(report_estimate(c), scope=c.name))
     for est in ests:
-        if every or est.what not in ("uncertainty run", "engine", "robust optimization"):
+        if every or est.what not in _PRINTED_BY_THE_STAGE:
             say(est.line())
         est.check(c.file)
     return ests
+
+
+#: Stages whose estimate the stage prints itself (the engine says when it compiles).
+_PRINTED_BY_THE_STAGE = ("uncertainty run", "engine", "robust optimization")
 
 
 def run_main_job(c: Campaign, out: Path | None = None, *, executor: str = "serial",
@@ -362,9 +366,13 @@ def run_main_job(c: Campaign, out: Path | None = None, *, executor: str = "seria
     out = Path(out) if out else default_out(c)
     clock = StageClock(say)
     say = clock.say                       # every line notes the time: the heartbeat's clock
-    clock.expect(preflight(c, executor, workers, say))
+    ests = preflight(c, executor, workers)           # every check first, quietly, then
+    clock.expect(ests)
     with FolderLock(out, "run", say):
         claim_folder(out, "run", force=force, resume=resume, can_resume=True, say=say)
+        for est in ests:                              # the folder's; then the estimates
+            if est.what not in _PRINTED_BY_THE_STAGE:
+                say(est.line())
         with clock.stage("engine", quiet_start=True):
             engine_ready(say)
         if not clock.estimates["engine"].rates.measured:   # now they are: estimate again

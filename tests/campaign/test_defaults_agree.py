@@ -37,3 +37,20 @@ def test_correlated_defaults_take_a_sobol_design_and_say_why_shapley_runs(tmp_pa
     assert "density_temperature_correlation" in capsys.readouterr().err
     f.write_text('[campaign]\nname = "x"\n[atmosphere]\ndensity_temperature_correlation = 0.0\n')
     assert load_campaign(f).uncertainty.method == "saltelli"
+
+
+def test_a_campaign_without_a_name_is_named_after_its_file(tmp_path):
+    from robustqual.campaign import load_campaign
+    from robustqual.jobs.main_job import default_out
+
+    a, b = tmp_path / "drop_a.toml", tmp_path / "drop b.toml"
+    for f in (a, b):
+        f.write_text("[uncertainty]\nn = 512\n")
+    ca, cb = load_campaign(a), load_campaign(b)
+    assert (ca.name, cb.name) == ("drop_a", "drop b") and default_out(ca) != default_out(cb)
+    bad = tmp_path / ".hidden.toml"             # no valid name: the schema's default
+    bad.write_text("[uncertainty]\nn = 512\n")
+    assert load_campaign(bad).name == "campaign"
+    named = tmp_path / "x.toml"
+    named.write_text('[campaign]\nname = "given"\n')
+    assert load_campaign(named).name == "given" and load_campaign(None).name == "campaign"
