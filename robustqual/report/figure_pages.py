@@ -47,6 +47,21 @@ def _independent(run):
     return run.samples.role.isin(INDEPENDENT_ROLES)
 
 
+#: The responses page's axes span the central share of the samples (and the band): a
+#: heavy tail (a time to Mach 1.5 of +43,000 %) would squeeze the rest into one bin. [-]
+VIEW_QUANTILES = (0.005, 0.995)
+
+
+def _view(y, band: float) -> tuple:
+    """The x range of a response's axes: its central 99 % and the band, widened by 5 %."""
+    if not y.size:
+        return -2 * band, 2 * band
+    lo, hi = np.quantile(y, VIEW_QUANTILES)
+    lo, hi = min(lo, -1.5 * band), max(hi, 1.5 * band)
+    pad = 0.05 * (hi - lo)
+    return float(lo - pad), float(hi + pad)
+
+
 def responses_page(run):
     """Page 4: histograms and empirical CDFs of each response with the band."""
     s, band = run.summary, run.summary["band_pct"]
@@ -55,9 +70,14 @@ def responses_page(run):
         ok = _independent(run)
         for i, (k, lab) in enumerate(RESPONSE_LABELS.items()):
             y = run.samples.loc[ok, k].dropna().to_numpy()
+            lo, hi = _view(y, band)
+            inside = (y >= lo) & (y <= hi)
             ax = fig.add_subplot(2, 3, i + 1)
-            ax.hist(y, bins=50, color="C0", alpha=0.8)
+            ax.hist(y[inside], bins=50, range=(lo, hi), color="C0", alpha=0.8)
             ax.set_ylabel("samples")
+            if not inside.all():
+                ax.set_title(f"{int((~inside).sum()):,} of {y.size:,} beyond the axis "
+                             f"({y.min():,.0f} to {y.max():,.0f} %)", fontsize=8)
             ax2 = fig.add_subplot(2, 3, i + 4)
             ys = np.sort(y)
             ax2.plot(ys, np.arange(1, ys.size + 1) / ys.size)
@@ -65,12 +85,14 @@ def responses_page(run):
             for a in (ax, ax2):
                 for b in (-band, band):
                     a.axvline(b, color="C3", ls="--")
+                a.set_xlim(lo, hi)
                 a.set_xlabel(f"{lab} [%]")
                 a.grid(alpha=0.3)
         fig.subplots_adjust(top=0.88, bottom=0.16, hspace=0.35, wspace=0.3)
     return page("Responses", f"Histograms (top) and empirical CDFs (bottom) of the three "
                 f"responses over the independent samples; dashed lines: the ±{s['band_pct']:g}"
-                " % band.", draw)
+                " % band. Each axis spans the central 99 % of the samples and the band; a "
+                "title counts the samples beyond it.", draw)
 
 
 def _nan(v):
