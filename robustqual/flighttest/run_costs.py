@@ -15,7 +15,6 @@ the probe that measures this machine's rates (:mod:`robustqual.runs.machine_rate
 """
 from __future__ import annotations
 
-import textwrap
 import time
 
 import numba
@@ -26,6 +25,7 @@ from ..runs.machine_rates import (Rates, host_unit_seconds, machine_key, measure
                                   rates, store_compile_rate, store_rates)
 from ..sim.engine import BYTES_PER_TRAJECTORY, SECONDS_PER_TRAJECTORY, simulate
 from ..sim.warmup import compile_probe_seconds
+from ..runs.wrapping import fill
 
 __all__ = ["TRAJECTORY", "row_bytes", "measure_rates", "current_rates", "ensure_rates",
            "ensure_compile_rate"]
@@ -98,7 +98,7 @@ def ensure_rates(say=None) -> Rates:
     store_rates(_key(), r)
     r = measured_rates(_key()) or r          # with the compile rate, when measured
     if say is not None:
-        say(textwrap.fill(
+        say(fill(
             f"measured this machine's rates for the estimates in {time.perf_counter() - t:.1f} "
             f"s: {r.step_s * 1e9:.0f} ns per step, {r.call_s * 1e3:.2f} ms per call, "
             f"{r.host_s * 1e3:.1f} ms per host unit", 100, initial_indent="  ",

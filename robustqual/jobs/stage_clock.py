@@ -2,12 +2,12 @@
 and one line at the end whose times add up to the job's."""
 from __future__ import annotations
 
-import textwrap
 import threading
 import time
 from contextlib import contextmanager
 
 from ..runs.stage_times import record_stage
+from ..runs.wrapping import fill
 
 __all__ = ["StageClock"]
 
@@ -59,7 +59,7 @@ class StageClock:
             f"{k} {e.seconds:.1f} s / {t:.1f} s" for k, e, t in pairs)
         for k, e, t in pairs:
             record_stage(k, e.planned_seconds, t, e.size)
-        return textwrap.fill(text, 100, subsequent_indent="  ")
+        return fill(text, 100, subsequent_indent="  ")
 
     @contextmanager
     def stage(self, name: str, quiet_start: bool = False, heartbeat: bool = True):
@@ -99,6 +99,6 @@ class StageClock:
         """Every stage's time and the job's, in one line (wrapped at 100 columns)."""
         parts = ", ".join(f"{k} {v:.1f} s" for k, v in self.times.items())
         other = self.total - sum(self.times.values())
-        return textwrap.fill(f"job: {self.total:.1f} s in all: {parts}, and {other:.1f} s "
+        return fill(f"job: {self.total:.1f} s in all: {parts}, and {other:.1f} s "
                              "between them (checks, files, printing)", 100,
                              subsequent_indent="  ")

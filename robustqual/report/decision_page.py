@@ -133,8 +133,10 @@ def decision_text(run) -> list[str]:
     drv = top_driver(s)
     if drv:
         name, v, kind = drv
+        noise = (", above 1 by the estimate's sampling noise: an index is at most 1"
+                 if v > 1 else "")
         out.append(f"What drives the peak load's spread: {INPUT_WORDS.get(name, name)} "
-                   f"({kind} {v:.2f}).")
+                   f"({kind} {v:.2f}{noise}).")
     out.append(f"What would change the verdict: {_changes(d)}.")
     return out + ([note] if note else [])
 

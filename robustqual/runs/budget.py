@@ -12,11 +12,11 @@ times (:mod:`robustqual.runs.stage_times`).
 from __future__ import annotations
 
 import os
-import textwrap
 from dataclasses import dataclass
 
 from .machine_rates import Rates, Work
 from .stage_times import stage_factor
+from .wrapping import fill
 
 __all__ = ["MAX_HOURS", "MEMORY_SHARE", "BudgetError", "UnitCost", "Estimate",
            "available_memory"]
@@ -155,16 +155,16 @@ class Estimate:
         n = self.cost.noun
         factor, runs = stage_factor(self.what, self.size)
         if not self.evaluations:
-            return textwrap.fill(f"estimate for the {self.what} ({self.fields}): about "
+            return fill(f"estimate for the {self.what} ({self.fields}): about "
                                  f"{_duration(self.planned_seconds * factor)} "
                                  f"{self._basis(runs)}", 100, subsequent_indent="  ")
         head = (f"estimate for the {self.what}: {self.evaluations:,} {n} at most, batch up "
                 f"to {self.batch:,}, {_size(self.memory)}, about "
                 f"{_duration(self.planned_seconds * factor)} {self._basis(runs)}")
-        head = textwrap.fill(head, 100, subsequent_indent="  ", break_on_hyphens=False)
+        head = fill(head, 100, subsequent_indent="  ", break_on_hyphens=False)
         if not self.why:
             return head
-        return head + "\n" + textwrap.fill(self.why, 100, initial_indent="  ",
+        return head + "\n" + fill(self.why, 100, initial_indent="  ",
                                             subsequent_indent="  ", break_on_hyphens=False)
 
     def check(self, where: str | None = None, available: int | None = None):

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 import numbers
-import textwrap
+
+from ...runs.wrapping import wrap as wrap_units
 
 __all__ = ["WIDTH", "num", "wrap", "fit", "pack"]
 
@@ -53,9 +54,9 @@ def wrap(line: str, hang: int = 2, width: int = WIDTH) -> list[str]:
     if len(line) <= width:
         return [line]
     lead = " " * (len(line) - len(line.lstrip(" ")))
-    return textwrap.wrap(line.strip(), width, initial_indent=lead,
-                         subsequent_indent=lead + " " * hang, break_long_words=False,
-                         break_on_hyphens=False) or [line]
+    return wrap_units(line.strip(), width, initial_indent=lead,
+                      subsequent_indent=lead + " " * hang, break_long_words=False,
+                      break_on_hyphens=False) or [line]
 
 
 def fit(lines, hang: int = 2, width: int = WIDTH) -> list[str]:
