@@ -7,6 +7,7 @@ def test_validate_check_fails_on_a_missed_target_and_plain_validate_does_not(cap
     assert main(["validate", "--model-set", "paper_fit"]) == 0
     out = capsys.readouterr().out
     assert "MISSED" in out                     # paper_fit misses Table 2 by a few percent
+    assert max(len(x) for x in out.splitlines()) <= 100        # fits 100 columns
     assert main(["validate", "--check", "--model-set", "paper_fit"]) == 1
     err = capsys.readouterr().err
     assert "robustqual validate --check: 2 of 3 targets missed (table2, " \

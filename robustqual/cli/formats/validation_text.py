@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from ...models.load_models import PAPER_LOAD_MODELS, get_load_model
+from ...report.text.columns import fit
 from ...studies.reconstruct.targets import verdict
 
 __all__ = ["format_report"]
@@ -51,16 +52,16 @@ def format_report(rep: dict) -> str:
                                 for m in PAPER_LOAD_MODELS)
                      + f" {v['alpha_calibrated']['model']:7.4f}")
     lines += ["", "Mars reference descents (Table 3): M 3 at line stretch, M 0.8 at 5 km",
-              f"  {'gamma':>6s} {'model':<16s} {'h0 [m]':>8s} {'Fp,max paper':>13s} "
+              f"  {'gamma':>5s} {'model':<16s} {'h0 [m]':>7s} {'Fp,max paper':>13s} "
               f"{'model [kN]':>10s} {'diff':>8s} {'t_M1.5 paper':>13s} {'model [s]':>9s} "
               f"{'diff':>8s}"]
     for m in rep["mars"]:
         p, t = m["peak_load_N"], m["t_mach15_s"]
-        lines.append(f"  {m['flight_path_angle_deg']:6.0f} {m['model']:<16s} "
-                     f"{m['deploy_altitude_m']:8.0f} {p['paper'] / 1e3:13.1f} "
+        lines.append(f"  {m['flight_path_angle_deg']:5.0f} {m['model']:<16s} "
+                     f"{m['deploy_altitude_m']:7.0f} {p['paper'] / 1e3:13.1f} "
                      f"{p['model'] / 1e3:10.1f} {p['difference_pct']:+7.2f}% "
                      f"{t['paper']:13.2f} {t['model']:9.3f} {t['difference_pct']:+7.2f}%")
-    return "\n".join(lines + _table4_lines(rep) + _target_lines(rep))
+    return "\n".join(fit(lines + _table4_lines(rep) + _target_lines(rep), hang=4))
 
 
 
@@ -85,7 +86,7 @@ def _target_lines(rep: dict) -> list[str]:
     lines = ["", "Targets"]
     for name, t in rep["targets"].items():
         state, worst = verdict(t)
-        lines.append(f"  {name:<42s} within {t['tolerance']:g} {t['unit']}: {state} "
+        lines.append(f"  {name:<24s} within {t['tolerance']:g} {t['unit']}: {state} "
                      f"(worst {worst})")
         if "why" in t:
             lines.append(f"    why: {t['why']}")
