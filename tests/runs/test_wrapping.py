@@ -10,7 +10,7 @@ def test_a_number_keeps_its_unit_and_a_seed_its_number():
     for width in range(30, 101):
         lines = wrap(text, width)
         assert " ".join(lines) == text                      # nothing lost, nothing added
-        for a, b in zip(lines[:-1], lines[1:]):
+        for a, b in zip(lines[:-1], lines[1:], strict=True):
             assert not (a[-1].isdigit() and b.split()[0] in ("s", "MB", "1)")), (width, a, b)
             assert not a.endswith("seed")
         assert all(len(x) <= width for x in lines)
