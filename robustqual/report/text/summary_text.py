@@ -37,6 +37,15 @@ def failed_phrase(s: dict) -> str:
             f"probabilities are over the {s['n_independent'] - k} that flew")
 
 
+def _all_rows_phrase(s: dict) -> str:
+    """The failed rows among every sample (the sensitivity rows too, Earth or Mars side),
+    when they are more than the probability rows' failures."""
+    n = s.get("n_failed_all_rows")
+    if n is None or n <= s["n_failed"]:
+        return ""
+    return f"; {n} of all {s['n_samples']} rows failed (Earth or Mars flight)"
+
+
 def interval_label(kind: str, replicates) -> str:
     """How an interval was computed, in words (printed summary and report).
 
@@ -72,7 +81,9 @@ def _header(s: dict) -> list[str]:
                  f"  test design: m_v {d['vehicle_mass_kg']:g} kg, h0 {d['altitude_m']:g} m, "
                  f"gamma0 {d['flight_path_angle_deg']:g} deg, Mach {d['mach']:g}",
                  f"  samples {s['n_samples']} ({s['n_independent']} for the probabilities), "
-                 f"{failed_phrase(s)}; Earth status {s['earth_status']}",
+                 f"of those {failed_phrase(s)}" + _all_rows_phrase(s)
+                 + f"; Earth status {s['earth_status']}"
+                 + (f", Mars status {s['mars_status']}" if s.get("mars_status") else ""),
                  f"  deploy trigger {s.get('trigger', '?')}, nominal atmosphere "
                  f"{s.get('atmosphere', '?')}"])
     if corr:
