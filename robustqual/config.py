@@ -6,6 +6,7 @@ that names the field, the value and what was expected.
 """
 from __future__ import annotations
 
+import difflib
 import math
 import tomllib
 from dataclasses import dataclass
@@ -59,6 +60,23 @@ class Option:
     help: str = ""
     flag: str = ""
 
+
+
+def did_you_mean(word: str, known) -> str:
+    """`` (did you mean 'x'?)`` for the closest known name, or empty."""
+    close = difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def toml_value(v) -> str:
+    """``v`` as a campaign file writes it: ``true``/``false`` for booleans (Python's
+    ``True`` would puzzle a TOML user), lists element by element, the rest as ``repr``
+    (TOML accepts its single-quoted strings)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    return repr(v)
 
 def _type_ok(value, kind):
     kinds = kind if isinstance(kind, tuple) else (kind,)
@@ -115,8 +133,8 @@ def check_table(data: dict, schema: list[Option], where: str = "") -> dict:
     by_name = {o.name: o for o in schema}
     unknown = [k for k in data if k not in by_name]
     if unknown:
-        raise ConfigError(f"{pre}unknown key {unknown[0]!r}; expected one of "
-                          f"{sorted(by_name)}")
+        raise ConfigError(f"{pre}unknown key {unknown[0]!r}{did_you_mean(unknown[0], by_name)}"
+                          f"; expected one of {sorted(by_name)}")
     out = {}
     for opt in schema:
         if opt.name not in data:
@@ -126,14 +144,14 @@ def check_table(data: dict, schema: list[Option], where: str = "") -> dict:
             continue
         v = data[opt.name]
         if not _type_ok(v, opt.kind):
-            raise ConfigError(f"{pre}{opt.name} = {v!r}: expected {_type_name(opt.kind)}")
+            raise ConfigError(f"{pre}{opt.name} = {toml_value(v)}: expected {_type_name(opt.kind)}")
         if isinstance(v, float) and not math.isfinite(v):
-            raise ConfigError(f"{pre}{opt.name} = {v!r}: expected a finite number")
+            raise ConfigError(f"{pre}{opt.name} = {toml_value(v)}: expected a finite number")
         choices = option_choices(opt)
         if choices is not None and v not in choices:
-            raise ConfigError(f"{pre}{opt.name} = {v!r}: expected one of {list(choices)}")
+            raise ConfigError(f"{pre}{opt.name} = {toml_value(v)}: expected one of {list(choices)}")
         if opt.check is not None and not opt.check(v):
-            raise ConfigError(f"{pre}{opt.name} = {v!r}: expected {option_expect(opt)}")
+            raise ConfigError(f"{pre}{opt.name} = {toml_value(v)}: expected {option_expect(opt)}")
         out[opt.name] = float(v) if opt.kind is float else v
     return out
 

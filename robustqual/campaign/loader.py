@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import ConfigError, Option, check_table, load_toml
+from ..config import ConfigError, Option, check_table, did_you_mean, load_toml
 from ..flighttest.day_atmosphere import NOMINALS
 from ..flighttest.inputs import input_names
 from ..uq.distributions import DISTRIBUTIONS, TABLE_KINDS, Dispersion
@@ -25,8 +25,9 @@ def _check_layout(raw: dict, path: Path):
     """Known tables only, each a table; ``[earth.bounds]`` a table too."""
     unknown = [k for k in raw if k not in TABLES]
     if unknown:
-        raise ConfigError(f"{path}: unknown table [{unknown[0]}]; expected some of "
-                          f"{sorted(TABLES)}")
+        raise ConfigError(f"{path}: unknown table [{unknown[0]}]"
+                          f"{did_you_mean(unknown[0], TABLES)}; the tables a campaign may "
+                          f"hold are {sorted(TABLES)}")
     for k, v in raw.items():
         if not isinstance(v, dict):
             raise ConfigError(f"{path}: {k} = {v!r}: expected a table [{k}]")

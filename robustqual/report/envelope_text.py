@@ -123,7 +123,10 @@ def robust_models_page(run):
         table(fig.add_axes((0.05, 0.85 - h - 0.05 - hk, 0.9, hk)), key,
               ["design", "what it is", "m_v [kg]", "h0 [m]", "gamma0 [deg]"],
               widths=[0.12, 0.43, 0.15, 0.15, 0.15], fontsize=9, fill=True)
-    return page(f"Robust designs under every model ({e['model_objective']})",
+    objective = {"worst_model": "judged by the worst model", "mixture": "judged by the "
+                 "models' weighted mixture", "first_model": "judged by the run's own model"}
+    return page("Robust designs under every model, "
+                + objective.get(e["model_objective"], e["model_objective"]),
                 f"P(all within ±{run.summary['band_pct']:g} %) of each design on the same "
                 f"{r['n_check']:,} fresh samples under each model of [epistemic] (95 % Wilson "
                 "intervals); 'robust' is the robust stage's design (model_objective "

@@ -231,10 +231,20 @@ def robust_page(run):
         table(ax, rows, ["design", "m_v [kg]", "h0 [m]", "gamma0 [deg]"],
               [0.25, 0.25, 0.25, 0.25], fontsize=10)
         _robust_bars(fig.add_axes([0.1, 0.14, 0.8, 0.35]), robust)
+    f = robust["formulation"]
     return page("Robust against deterministic optimum", f"Designs and their "
                 f"probabilities on {robust['n_check']} fresh samples (95 % Wilson "
-                f"intervals). Robust formulation {robust['formulation']} with "
-                f"{robust['n_common_samples']} common samples.", draw)
+                f"intervals). The robust design {FORMULATION_WORDS.get(f, f)} ([robust] "
+                f"formulation = {f}) on {robust['n_common_samples']} common samples.", draw)
+
+
+#: What each robust formulation asks of the design, in words.
+FORMULATION_WORDS = {
+    "max_p_all": "maximizes the probability that all three responses land within the band",
+    "min_p_peak": "minimizes the probability that the peak load misses the band, with a cap "
+                  "on that of the time to Mach 1.5",
+    "mean_std": "minimizes the load error's mean plus k standard deviations, its mean "
+                "peak load at the Mars value"}
 
 
 def _running_replicates(run, hit, rep):

@@ -54,3 +54,22 @@ def test_a_campaign_without_a_name_is_named_after_its_file(tmp_path):
     named = tmp_path / "x.toml"
     named.write_text('[campaign]\nname = "given"\n')
     assert load_campaign(named).name == "given" and load_campaign(None).name == "campaign"
+
+
+def test_a_misspelt_table_or_key_gets_the_closest_name_and_booleans_read_as_toml(tmp_path):
+    import pytest
+
+    from robustqual.campaign import load_campaign
+    from robustqual.config import ConfigError
+
+    cases = {"[uncertanty]\nn = 512\n": "unknown table [uncertanty] (did you mean "
+                                        "'uncertainty'?)",
+             "[uncertainty]\nnn = 512\n": "unknown key 'nn' (did you mean 'n'?)",
+             "[uncertainty]\nn = true\n": "n = true: expected an integer",
+             "[uncertainty]\nzzz = 1\n": "unknown key 'zzz'; expected one of"}
+    for text, words in cases.items():
+        f = tmp_path / "c.toml"
+        f.write_text(text)
+        with pytest.raises(ConfigError) as e:
+            load_campaign(f)
+        assert words in str(e.value) and str(f) in str(e.value), (text, str(e.value))

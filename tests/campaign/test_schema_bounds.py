@@ -18,7 +18,7 @@ from robustqual.campaign import load_campaign
 from robustqual.campaign.schema import (LIMITS, NAME_PATTERN, SCALE_MAX, SCALE_POINTS,
                                         SCHEMA, SIGMA_LOG_MAX, check_run_settings,
                                         dispersion_problem)
-from robustqual.config import ConfigError, check_table
+from robustqual.config import ConfigError, check_table, toml_value
 from robustqual.flighttest.inputs import get_input
 
 from ..campaign_text import DESIGN, campaign, two_inputs
@@ -155,7 +155,7 @@ def _accepts(table, key, value) -> bool:
     try:
         check_table({key: value}, SCHEMA[table], f"f.toml [{table}]")
     except ConfigError as exc:
-        assert f"f.toml [{table}]: {key} = {value!r}: expected" in str(exc)
+        assert f"f.toml [{table}]: {key} = {toml_value(value)}: expected" in str(exc)
         return False
     return True
 

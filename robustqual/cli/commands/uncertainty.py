@@ -17,7 +17,10 @@ def _say(text: str):
 def _run_arguments(r):
     r.add_argument("campaign", help="campaign TOML file")
     r.add_argument("--out", help="run folder (default out/<campaign name>)")
-    r.add_argument("--executor", default="serial", choices=list(EXECUTORS))
+    r.add_argument("--executor", default="serial", choices=list(EXECUTORS),
+                   help="where the uncertainty run's chunks are flown: serial (this process; "
+                        "the engine runs on every core), a process pool, or dask (results do "
+                        "not depend on it)")
     r.add_argument("--scheduler", type=scheduler_address,
                    help="address of a running dask scheduler (with --executor dask)")
     r.add_argument("--workers", type=int_at_least(1, 256), default=2,
