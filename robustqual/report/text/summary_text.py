@@ -78,8 +78,9 @@ def _header(s: dict) -> list[str]:
     lines = fit([f"Campaign {s['name']}: {s['model']}{ms}, Mars reference {s['reference']}, "
                  f"dispersions as {s['sigma_convention']}, {s['method']} sampling, "
                  f"seed {s['seed']}",
-                 f"  test design: m_v {d['vehicle_mass_kg']:g} kg, h0 {d['altitude_m']:g} m, "
-                 f"gamma0 {d['flight_path_angle_deg']:g} deg, Mach {d['mach']:g}",
+                 f"  test design: m_v {d['vehicle_mass_kg']:,.1f} kg, h0 "
+                 f"{d['altitude_m']:,.0f} m, gamma0 {d['flight_path_angle_deg']:.2f} deg, "
+                 f"Mach {d['mach']:g}",
                  f"  samples {s['n_samples']} ({s['n_independent']} for the probabilities), "
                  f"of those {failed_phrase(s)}" + _all_rows_phrase(s)
                  + f"; Earth status {s['earth_status']}"
