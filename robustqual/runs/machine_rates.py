@@ -18,7 +18,6 @@ A damaged or missing cache is never an error: it means "not measured yet".
 from __future__ import annotations
 
 import io
-import json
 import math
 import os
 import platform
@@ -30,7 +29,7 @@ import pandas as pd
 import scipy.linalg
 from threadpoolctl import threadpool_limits
 
-from .stage_times import cache_file
+from .stage_times import cache_file, read_cache, write_cache
 
 __all__ = ["Work", "Rates", "DEVELOPMENT", "machine_key", "host_unit_seconds", "rates",
            "store_rates", "measured_rates", "store_compile_rate"]
@@ -190,11 +189,7 @@ def host_unit_seconds(repeats: int = 7) -> float:
 
 
 def _load() -> dict:
-    try:
-        data = json.loads((cache_file().parent / _FILE).read_text())
-    except (OSError, ValueError):
-        return {}
-    return data if isinstance(data, dict) else {}
+    return read_cache(cache_file().parent / _FILE)
 
 
 def _positive(*values) -> bool:
@@ -241,14 +236,7 @@ def _store(key: str, entry: dict) -> None:
     data = _load()
     old = data.get(key) if isinstance(data.get(key), dict) else {}
     data[key] = {**old, **entry}
-    f = cache_file().parent / _FILE
-    try:
-        f.parent.mkdir(parents=True, exist_ok=True)
-        tmp = f.with_name(f".{f.name}.tmp-{os.getpid()}")
-        tmp.write_text(json.dumps(data, indent=1))
-        os.replace(tmp, f)
-    except OSError:
-        pass
+    write_cache(cache_file().parent / _FILE, data)
 
 
 def store_rates(key: str, r: Rates) -> None:

@@ -18,7 +18,8 @@ import math
 import os
 from pathlib import Path
 
-__all__ = ["CACHE_ENV", "KEEP", "cache_file", "stage_factor", "record_stage"]
+__all__ = ["CACHE_ENV", "KEEP", "cache_file", "read_cache", "write_cache",
+           "stage_factor", "record_stage"]
 
 #: Environment variable of the cache's folder.
 CACHE_ENV = "ROBUSTQUAL_CACHE_DIR"
@@ -39,13 +40,30 @@ def cache_file() -> Path:
     return Path(d) / _FILE
 
 
-def _load() -> dict:
+def read_cache(f: Path) -> dict:
+    """A cache file's JSON object, or ``{}`` when it is missing, unreadable or not an
+    object (a damaged cache means "nothing measured yet", never an error)."""
     try:
-        data = json.loads(cache_file().read_text())
+        data = json.loads(f.read_text())
     except (OSError, ValueError):
         return {}
-    if not isinstance(data, dict):
-        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def write_cache(f: Path, data: dict) -> None:
+    """Replace a cache file by ``data`` atomically (a temporary file, then a rename);
+    quietly nothing when it cannot be written."""
+    try:
+        f.parent.mkdir(parents=True, exist_ok=True)
+        tmp = f.with_name(f".{f.name}.tmp-{os.getpid()}")
+        tmp.write_text(json.dumps(data, indent=1))
+        os.replace(tmp, f)
+    except OSError:
+        pass
+
+
+def _load() -> dict:
+    data = read_cache(cache_file())
     return {k: [float(x) for x in v if isinstance(x, (int, float)) and math.isfinite(x)
                 and x > 0]
             for k, v in data.items() if isinstance(v, list)}
@@ -84,11 +102,4 @@ def record_stage(what: str, planned_s: float, measured_s: float, size: str = "")
     data = _load()
     key = _sized(what, size) if size else what
     data[key] = (data.get(key, []) + [measured_s / planned_s])[-KEEP:]
-    f = cache_file()
-    try:
-        f.parent.mkdir(parents=True, exist_ok=True)
-        tmp = f.with_name(f".{f.name}.tmp-{os.getpid()}")
-        tmp.write_text(json.dumps(data, indent=1))
-        os.replace(tmp, f)
-    except OSError:
-        pass
+    write_cache(cache_file(), data)
