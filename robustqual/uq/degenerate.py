@@ -26,7 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["MAX_NAN_SHARE", "ROUNDING_ULPS", "ABS_STD_TOL", "degenerate_note", "spread"]
+__all__ = ["MAX_NAN_SHARE", "ROUNDING_ULPS", "ABS_STD_TOL", "degenerate_note", "spread",
+           "complete_blocks_note"]
 
 #: Largest share of non-finite samples for which indices are still computed.
 MAX_NAN_SHARE = 0.10
@@ -115,3 +116,19 @@ def degenerate_note(y, name: str = "output", max_nan_share: float = MAX_NAN_SHAR
         return (f"{name}: constant up to rounding (std {std:.2g} <= {abs_std_tol:g} around "
                 f"mean {mean:.6g}); no sensitivity indices")
     return None
+
+
+def complete_blocks_note(n_bad: int, kept: int, total: int, unit: str, estimate: str,
+                         max_share: float = MAX_NAN_SHARE, enough: bool = True):
+    """The rule and the note for an estimator whose samples come in blocks (Saltelli's base
+    points, Shapley's outer samples) when some rows failed: a block with a failed row is
+    left out, and the estimate stands on the rest unless more than ``max_share`` of the
+    blocks, or all but one, are left out (or ``enough`` is False: the caller's own
+    minimum).  Returns ``(ok, note)``."""
+    head = f"{n_bad} failed samples"
+    if not enough or kept < 2 or total - kept > max_share * total:
+        return False, (f"{head}: {kept} of {total} {unit} have every row (at most "
+                       f"{max_share:.0%} may be left out); {estimate} not computed")
+    return True, (f"{head}: {estimate} on the {kept} of {total} {unit} whose every row "
+                  f"succeeded ({total - kept} left out): those of the response where it did "
+                  "not fail")

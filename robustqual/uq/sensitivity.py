@@ -31,7 +31,7 @@ import pandas as pd
 from SALib.sample import sobol as sobol_sample
 
 from .contract import level, replicate_ids, unit_cube, vector
-from .degenerate import MAX_NAN_SHARE, degenerate_note
+from .degenerate import MAX_NAN_SHARE, complete_blocks_note, degenerate_note
 from .distributions import InputSpace
 from .pce import legendre_basis, prefix_fits, sobol_from_coefficients, total_degree_indices
 from .sobol_estimators import replicate_halfwidths, sobol_bootstrap
@@ -162,22 +162,15 @@ def _complete_base_points(Y, rep, step, n_base, max_share):
     note says."""
     blocks = Y.reshape(-1, step)
     keep = np.all(np.isfinite(blocks), axis=1)
-    n_bad, kept = int((~np.isfinite(Y)).sum()), int(keep.sum())
-    head = f"{n_bad} failed samples"
-    if rep is not None:
+    enough = True
+    if rep is not None:                     # every replicate keeps two base points or more
         r = rep.reshape(-1, step)[keep]
-        small = kept == 0 or np.unique(r[:, 0], return_counts=True)[1].min() < 2 or \
-            np.unique(r[:, 0]).size < np.unique(rep).size
+        ids, sizes = np.unique(r[:, 0], return_counts=True)
+        enough = ids.size == np.unique(rep).size and sizes.min() >= 2
         rep = r.ravel()
-    else:
-        small = kept < 2
-    if small or n_base - kept > max_share * n_base:
-        return None, None, 0, (f"{head}: {kept} of {n_base} base points have every row "
-                               f"(at most {max_share:.0%} may be left out); Saltelli "
-                               "indices not computed")
-    return blocks[keep].ravel(), rep, kept, (
-        f"{head}: Saltelli indices on the {kept} of {n_base} base points whose every row "
-        f"succeeded ({n_base - kept} left out): those of the response where it did not fail")
+    ok, note = complete_blocks_note(int((~np.isfinite(Y)).sum()), int(keep.sum()), n_base,
+                                    "base points", "Saltelli indices", max_share, enough)
+    return (blocks[keep].ravel(), rep, int(keep.sum()), note) if ok else (None, None, 0, note)
 
 
 def _nan_result(space, second_order, notes):

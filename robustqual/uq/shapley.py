@@ -52,7 +52,7 @@ import pandas as pd
 from scipy import stats
 
 from .contract import level, vector
-from .degenerate import MAX_NAN_SHARE, degenerate_note
+from .degenerate import MAX_NAN_SHARE, complete_blocks_note, degenerate_note
 from .distributions import InputSpace
 
 __all__ = ["EXACT_MAX_D", "ShapleyDesign", "shapley_design", "shapley_analyze",
@@ -263,16 +263,6 @@ def _increments(design: ShapleyDesign, V, keep=None):
     return phi, V[:, -1]
 
 
-def _left_out_note(n_bad: int, kept: int, n_outer: int, max_share: float) -> str:
-    """What the failed samples did to the estimate: outer samples left out, or none."""
-    if kept < 2 or n_outer - kept > max_share * n_outer:
-        return (f"{n_bad} failed samples: {kept} of {n_outer} outer samples have every row "
-                f"(at most {max_share:.0%} may be left out); Shapley effects not computed")
-    return (f"{n_bad} failed samples: Shapley effects on the {kept} of {n_outer} outer "
-            f"samples whose every row succeeded ({n_outer - kept} left out): those of the "
-            "response where it did not fail")
-
-
 def shapley_analyze(design: ShapleyDesign, Y, conf: float = 0.95,
                     max_nan_share: float = MAX_NAN_SHARE):
     """Shapley effects of one response from its outputs on ``design.X``.
@@ -320,9 +310,10 @@ def shapley_analyze(design: ShapleyDesign, Y, conf: float = 0.95,
     keep = np.all(np.isfinite(blocks), axis=(1, 2))
     n = int(keep.sum())
     if n < design.n_outer:
-        note = _left_out_note(int((~np.isfinite(Y)).sum()), n, design.n_outer, max_nan_share)
+        ok, note = complete_blocks_note(int((~np.isfinite(Y)).sum()), n, design.n_outer,
+                                        "outer samples", "Shapley effects", max_nan_share)
         info["notes"].append(note)
-        if n < 2 or design.n_outer - n > max_nan_share * design.n_outer:
+        if not ok:
             return empty, info
     V = blocks[keep].var(axis=2, ddof=1)
     phi, v = _increments(design, V, keep)
