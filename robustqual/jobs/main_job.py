@@ -328,10 +328,16 @@ def preflight(c: Campaign, executor: str = "serial", workers: int = 2, say=_quie
     if report:
         ests.append(replace(report_estimate(c), scope=c.name))
     for est in ests:
-        if every or est.what not in _PRINTED_BY_THE_STAGE:
-            say(est.line())
+        _say_estimates([est], say, every)
         est.check(c.file)
     return ests
+
+
+def _say_estimates(ests, say, every: bool = False) -> None:
+    """Each estimate's line, but those the stage prints itself unless ``every``."""
+    for est in ests:
+        if every or est.what not in _PRINTED_BY_THE_STAGE:
+            say(est.line())
 
 
 #: Stages whose estimate the stage prints itself (the engine says when it compiles).
@@ -370,9 +376,7 @@ def run_main_job(c: Campaign, out: Path | None = None, *, executor: str = "seria
     clock.expect(ests)
     with FolderLock(out, "run", say):
         claim_folder(out, "run", force=force, resume=resume, can_resume=True, say=say)
-        for est in ests:                              # the folder's; then the estimates
-            if est.what not in _PRINTED_BY_THE_STAGE:
-                say(est.line())
+        _say_estimates(ests, say)                     # the folder's; then the estimates
         with clock.stage("engine", quiet_start=True):
             engine_ready(say)
         if not clock.estimates["engine"].rates.measured:   # now they are: estimate again

@@ -252,8 +252,9 @@ def _local_runs(at, first, n_eq, n_in, lo, hi, maxiter, ftol, tols):
         else:
             f, eq, ineq = np.nan, np.full(n_eq, np.nan), np.full(n_in, np.nan)
         message = str(sol.message)
-        if _start_is_better(at.true_values(u_start), (f, eq, ineq), tols):
-            u, (f, eq, ineq) = u_start, at.true_values(u_start)
+        start = at.true_values(u_start)        # cached: SLSQP evaluated it first
+        if _start_is_better(start, (f, eq, ineq), tols):
+            u, (f, eq, ineq) = u_start, start
             message += " (its end was worse than its start: the start is kept)"
         runs.append(LocalRun(lo + u_start * (hi - lo), lo + u * (hi - lo), float(f), eq, ineq,
                              bool(sol.success), message, int(sol.nit),

@@ -51,10 +51,7 @@ def _write_pdf(run: RunFolder, path: Path, progress=None) -> None:
         if fig is not None:
             figs.append(fig)
         if progress is not None:        # numbered as in the PDF; a page left out says so
-            progress((f"  report page {len(figs)}: "
-                      + " ".join((fig.get_suptitle() or "untitled").split()) if fig is not None
-                      else f"  report: no {make.__name__.removesuffix('_page').replace('_', ' ')}"
-                           " page in this run")[:100])
+            progress(_progress_line(fig, make, len(figs)))
     titles = []
     with PdfPages(path) as pdf:
         for k, fig in enumerate(figs):
@@ -63,6 +60,15 @@ def _write_pdf(run: RunFolder, path: Path, progress=None) -> None:
             pdf.savefig(fig)
             plt.close(fig)
     _outline(path, titles)
+
+
+def _progress_line(fig, make, number: int) -> str:
+    """``report page 3: Dispersions``, or what a page the run has nothing for is."""
+    if fig is None:
+        name = make.__name__.removesuffix("_page").replace("_", " ")
+        return f"  report: no {name} page in this run"
+    title = " ".join((fig.get_suptitle() or "untitled").split())
+    return f"  report page {number}: {title}"[:100]
 
 
 def _outline(path: Path, titles: list) -> None:

@@ -124,21 +124,27 @@ def _widest(e) -> float:
     return max([x for x in w if x is not None and np.isfinite(x)], default=0.0)
 
 
+def _ends(e) -> list:
+    """Every index of an axis less and plus its interval half-width (finite ones)."""
+    out = []
+    for key, v, c in (("saltelli", "ST", "ST_conf"), ("pce", "ST", ""),
+                      ("shapley", "Sh", "Sh_conf")):
+        for r in e.get(key) or []:
+            if isinstance(r, dict):
+                x, h = r.get(v) or 0.0, r.get(c) or 0.0
+                out += [t for t in (x - h, x + h) if np.isfinite(t)]
+    return out
+
+
 def _bottom(e) -> float:
-    """The lowest index minus its interval half-width of an axis, or 0 when none is below
-    (an estimator's noise can take an index below 0)."""
-    lows = [(r.get(v) or 0.0) - (r.get(c) or 0.0) for key, v, c in
-            (("saltelli", "ST", "ST_conf"), ("pce", "ST", ""), ("shapley", "Sh", "Sh_conf"))
-            for r in e.get(key) or [] if isinstance(r, dict)]
-    return min([t for t in lows if np.isfinite(t)] + [0.0])
+    """The lowest index minus its half-width, or 0 when none is below (an estimator's
+    noise can take an index below 0)."""
+    return min(_ends(e) + [0.0])
 
 
 def _top(e) -> float:
     """The highest index plus its interval half-width of an axis (0 without any)."""
-    tops = [(r.get(v) or 0.0) + (r.get(c) or 0.0) for key, v, c in
-            (("saltelli", "ST", "ST_conf"), ("pce", "ST", ""), ("shapley", "Sh", "Sh_conf"))
-            for r in e.get(key) or [] if isinstance(r, dict)]
-    return max([t for t in tops if np.isfinite(t)], default=0.0)
+    return max(_ends(e) + [0.0])
 
 
 def _shapley_axis(ax, k, e):
