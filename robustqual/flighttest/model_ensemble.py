@@ -42,10 +42,16 @@ MODEL_OBJECTIVES = ("headline", "first_model", "worst_model", "mixture")
 
 def effective_objective(spec, objective: str) -> str:
     """``headline`` resolved: ``mixture`` for a weighted ensemble, else ``first_model``."""
+    weighted = bool(spec.ensemble) and all(e.get("weight") is not None for e in spec.ensemble)
+    return objective_for(objective, weighted)
+
+
+def objective_for(objective: str, weighted_ensemble: bool) -> str:
+    """``headline`` resolved for an ensemble that is weighted (``mixture``) or not (or no
+    ensemble: ``first_model``); any other objective as it is."""
     if objective != "headline":
         return objective
-    weighted = spec.ensemble and all(e.get("weight") is not None for e in spec.ensemble)
-    return "mixture" if weighted else "first_model"
+    return "mixture" if weighted_ensemble else "first_model"
 #: Columns each non-primary member adds to a chunk (after its prefix).
 MEMBER_COLUMNS = RESPONSES + ("earth_status", "mars_status")
 

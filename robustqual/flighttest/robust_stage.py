@@ -154,23 +154,33 @@ def _optimize(spec: RunSpec, rb: RobustSettings, bounds: dict):
     return test, prob, minimize_robust(prob, rb, det[None], bounds), det
 
 
-def resolved_settings(spec: RunSpec, settings: RobustSettings) -> RobustSettings:
+def resolved_settings(spec, settings: RobustSettings) -> RobustSettings:
     """The ``[robust]`` settings as the stage runs them: ``model_objective = "headline"``
-    resolved for the run's ensemble (:func:`~.model_ensemble.effective_objective`)."""
+    resolved for the run's ensemble (:func:`~.model_ensemble.effective_objective`; of
+    ``spec`` only its ``ensemble`` is read)."""
     return replace(settings, model_objective=effective_objective(spec,
                                                                  settings.model_objective))
 
 
 def robust_estimate(spec: RunSpec, rb: RobustSettings) -> Estimate:
     """Memory and time of the robust stage, before it starts (:mod:`~.budget`)."""
-    d, per = len(spec.dispersions), 2 if spec.reference == "paired" else 1
-    models = spec.n_models
     weighted = sum(1 for e in spec.ensemble if (e.get("weight") or 0) > 0) or 1
+    return robust_stage_estimate(rb, len(spec.dispersions), spec.reference == "paired",
+                                 spec.n_models, weighted, bool(spec.correlated_pairs()),
+                                 spec.name)
+
+
+def robust_stage_estimate(rb: RobustSettings, d: int, paired: bool, models: int,
+                          weighted: int, correlated: bool, name: str) -> Estimate:
+    """:func:`robust_estimate` from what it reads of the run: ``d`` inputs, a paired Mars
+    reference, ``models`` models of which ``weighted`` have a positive weight, correlated
+    inputs; ``rb`` resolved (:func:`resolved_settings`)."""
+    per = 2 if paired else 1
     opt_per = per * {"first_model": 1, "mixture": weighted}.get(rb.model_objective,
                                                                2 * models)
     n_global = 1 << max(1, (rb.n_global - 1).bit_length())
     local = (rb.n_starts + 1) * 60 * (len(DESIGN_VARIABLES) + 1)   # ~60 SLSQP iterates
-    checks = 2 * rb.n_check * (1 + (31 * 3 // 20 if spec.correlated_pairs() else 0))
+    checks = 2 * rb.n_check * (1 + (31 * 3 // 20 if correlated else 0))
     singles = models if rb.model_objective == "worst_model" else 0
     checks += (models - 1) * (2 + singles) * rb.n_check     # every design under every model
     what = (f"[robust] n_samples = {rb.n_samples}, n_global = {rb.n_global}, n_starts = "
@@ -182,7 +192,7 @@ def robust_estimate(spec: RunSpec, rb: RobustSettings) -> Estimate:
     return Estimate("robust optimization", what,
                     opt_per * rb.n_samples * (n_global + local) + per * checks,
                     opt_per * rb.n_samples * n_global, TRAJECTORY, rb.n_samples + rb.n_check,
-                    row_bytes(d), work=work, rates=current_rates(), scope=spec.name)
+                    row_bytes(d), work=work, rates=current_rates(), scope=name)
 
 
 def _status(opt, in_sample, n) -> tuple[str, str]:

@@ -45,7 +45,9 @@ from ..runs.executors import WORKER_TIMEOUT_S
 from ..runs.folders import FolderLock, claim_folder
 from ..runs.integrity import write_json_atomic
 from ..runs.inventory import check_campaign, commit_stage
-from ..flighttest.robust_stage import resolved_settings, robust_estimate, run_robust
+from ..flighttest.model_ensemble import objective_for
+from ..flighttest.robust_stage import (resolved_settings, robust_estimate,
+                                          robust_stage_estimate, run_robust)
 from ..flighttest.decision import decide
 from ..flighttest.dispersions import sensitivity_readings
 from ..flighttest.runner import run_campaign
@@ -222,22 +224,6 @@ def _estimates(c: Campaign, names, executor, workers) -> list:
     return sorted((replace(e, scope=c.name) for e in out), key=lambda e: STAGES.index(e.what))
 
 
-@dataclass(frozen=True)
-class _SpecShape:
-    """What the robust stage's estimate reads of the run's specification, known from the
-    campaign before the constants' calibration (:func:`robust_preflight_estimate`)."""
-
-    dispersions: tuple
-    reference: str
-    n_models: int
-    ensemble: tuple
-    name: str
-    correlated: bool
-
-    def correlated_pairs(self) -> list:
-        return [("correlated", "inputs")] if self.correlated else []
-
-
 def robust_preflight_estimate(c: Campaign, names) -> Estimate:
     """The robust stage's estimate before the job starts: its inputs, the Mars reference,
     the models and whether the flights or ``[epistemic] weights`` weight them, the
@@ -245,12 +231,11 @@ def robust_preflight_estimate(c: Campaign, names) -> Estimate:
     specification, when it starts."""
     e = c.epistemic
     pairs = e.pairs(c.campaign.model_set, c.uncertainty.load_model)
-    weighted = bool(e.weights) or e.weighting == "flights"
-    ensemble = tuple({"weight": 1.0 / len(pairs) if weighted else None}
-                     for _ in pairs) if len(pairs) > 1 else ()
-    shape = _SpecShape(tuple(names), c.mars.reference, len(pairs), ensemble, c.name,
-                       bool(correlation_sources(c)))
-    est = robust_estimate(shape, resolved_settings(shape, c.robust))
+    weighted = len(pairs) > 1 and (bool(e.weights) or e.weighting == "flights")
+    rb = replace(c.robust, model_objective=objective_for(c.robust.model_objective, weighted))
+    est = robust_stage_estimate(rb, len(names), c.mars.reference == "paired", len(pairs),
+                                len(pairs) if weighted else 1, bool(correlation_sources(c)),
+                                c.name)
     if len(pairs) > 1 and not e.weights and e.weighting == "flights":
         est = replace(est, why="every model counted: the flights' weights are known only "
                       "after the calibration (a model of weight 0 is not flown then)")
